@@ -41,6 +41,8 @@ const SCAN_STEPS: usize = 31;
 const SCAN_RADIUS: f32 = 2.0;
 /// The seed quantile floor of the automatic mode.
 const PEAK_QUANTILE: f32 = 0.95;
+/// Peaks above this descriptor quantile are candidate seeds.
+const CANDIDATE_QUANTILE: f32 = 0.8;
 /// Consecutive rings that make a body-to-limb transition stable.
 const STABLE_RUN: usize = 3;
 /// A skeleton cut is dropped when its centre is within this many loop radii of a kept cut's
@@ -204,74 +206,185 @@ fn skeleton_cut(mesh: &TriMesh, c: &skeleton::Candidate) -> Option<crate::loops:
     (ring.closed && ring.len() >= 3 && !ring.self_intersects()).then_some(ring)
 }
 
-/// See the module docs.
-pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], params: &ExtractParams) -> Found {
-    let f: Vec<f32> = smoothed_log_radius(mesh, shape_radius).into_iter().map(f32::exp).collect();
-    let floor = quantile(descriptor, params.threshold_quantile.max(PEAK_QUANTILE));
-    let peaks = ranked_peaks(mesh, &f, descriptor);
-    let want = params.junction_count;
-    let mut cuts: Vec<Cut> = Vec::new();
-    let mut scratch = Vec::new();
-    let (mut tried, mut failed, mut duplicates) = (0usize, 0usize, 0usize);
-    for &seed in &peaks {
-        match want {
-            Some(k) if cuts.len() >= k => break,
-            None if descriptor[seed as usize] <= floor => break,
-            _ => {}
-        }
-        tried += 1;
-        let Some((medial, axis, limb)) = limb_frame(mesh, &f, seed, &mut scratch) else {
-            failed += 1;
-            continue;
+/// Where a candidate cut came from.
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CandidateKind {
+    Peak,
+    Neck,
+    Bend,
+    Branch,
+}
+
+/// A candidate cut and its measured features (development: see `docs/quality-log.md`).
+#[doc(hidden)]
+#[derive(Debug, Clone)]
+pub struct CandidateCut {
+    pub kind: CandidateKind,
+    pub ring: crate::loops::Polyline,
+    pub toward_thin: Vec3,
+    /// Descriptor at the seed (peaks) or the skeleton strength.
+    pub strength: f32,
+    /// Loop radius over the median smoothed shape radius.
+    pub radius_rel: f32,
+    /// Perimeters of the sections at −2, −1, +1, +2 loop radii along the normal (toward the
+    /// thin side), over the loop's perimeter; 3 where there is no ring (body).
+    pub section_ratio: [f32; 4],
+    /// Mean of H · r over the loop (0.5 on a plain tube, lower at a concave crease).
+    pub curvature: f32,
+    /// Mean descriptor over the loop.
+    pub descriptor: f32,
+}
+
+fn at_sites(ring: &crate::loops::Polyline, values: &[f32]) -> f32 {
+    use crate::loops::Site;
+    let mut s = 0.0;
+    for site in &ring.sites {
+        s += match *site {
+            Site::Vertex(v) => values[v as usize],
+            Site::Edge { a, b, t } => values[a as usize] * (1.0 - t) + values[b as usize] * t,
         };
-        let Some(ring) = cut_at(mesh, medial, axis, limb) else {
-            failed += 1;
-            continue;
-        };
-        let c = ring.centroid();
-        let r = ring.mean_radius(c);
-        if cuts.iter().any(|k| {
-            let kc = k.ring.centroid();
-            kc.distance(c) < r.max(k.ring.mean_radius(kc))
-        }) {
-            duplicates += 1;
-            continue;
-        }
-        cuts.push(Cut { ring, region: Vec::new(), toward_thin: axis, score: descriptor[seed as usize] });
     }
-    let (mut sk_added, mut sk_failed) = (0usize, 0usize);
-    let tree = skeleton::level_tree(mesh, &f);
-    for c in skeleton::candidates(&tree, &SKELETON) {
-        if want.is_some_and(|k| cuts.len() >= k) {
+    s / ring.sites.len().max(1) as f32
+}
+
+/// Every candidate cut (peaks down to the `floor_quantile` of the descriptor, and the
+/// skeleton's necks, bends and branch starts under `skeleton`), without de-duplication.
+#[doc(hidden)]
+pub fn candidate_cuts(
+    mesh: &TriMesh,
+    shape_radius: &[f32],
+    descriptor: &[f32],
+    floor_quantile: f32,
+    loose_skeleton: bool,
+) -> Vec<CandidateCut> {
+    let f: Vec<f32> = smoothed_log_radius(mesh, shape_radius).into_iter().map(f32::exp).collect();
+    let med = quantile(&f, 0.5);
+    let h = crate::baselines::mean_curvature(mesh);
+    let floor = quantile(descriptor, floor_quantile);
+    let peaks = ranked_peaks(mesh, &f, descriptor);
+    let mut raw: Vec<(CandidateKind, crate::loops::Polyline, Vec3, f32)> = Vec::new();
+    let mut scratch = Vec::new();
+    for &seed in &peaks {
+        if descriptor[seed as usize] <= floor {
             break;
         }
-        let Some(ring) = skeleton_cut(mesh, &c) else {
-            sk_failed += 1;
-            continue;
+        let Some((medial, axis, limb)) = limb_frame(mesh, &f, seed, &mut scratch) else { continue };
+        let Some(ring) = cut_at(mesh, medial, axis, limb) else { continue };
+        raw.push((CandidateKind::Peak, ring, axis, descriptor[seed as usize]));
+    }
+    let tree = skeleton::level_tree(mesh, &f);
+    let params = if loose_skeleton {
+        SkeletonParams { branches: true, neck_depth: 0.05, bend_angle: 0.35, ..SKELETON }
+    } else {
+        SKELETON
+    };
+    for (kind, c) in skeleton::candidates_tagged(&tree, &params) {
+        let Some(ring) = skeleton_cut(mesh, &c) else { continue };
+        let kind = match kind {
+            0 => CandidateKind::Branch,
+            1 => CandidateKind::Neck,
+            _ => CandidateKind::Bend,
         };
-        let rc = ring.centroid();
-        let r = ring.mean_radius(rc);
+        raw.push((kind, ring, c.axis, c.strength));
+    }
+    raw.into_iter()
+        .map(|(kind, ring, hint, strength)| {
+            let c = ring.centroid();
+            let r = ring.mean_radius(c);
+            let mut n = ring.plane_normal();
+            if n.dot(hint) < 0.0 {
+                n = -n;
+            }
+            let p = ring.perimeter().max(f32::MIN_POSITIVE);
+            let mut section_ratio = [3.0f32; 4];
+            if let Ok(sc) = AxisScanner::new(mesh, c, n, SCAN_RADIUS * r, 2.05 * r) {
+                for (k, s) in sc.scan(&[-2.0 * r, -r, r, 2.0 * r]).into_iter().enumerate() {
+                    if let Some(q) = s.perimeter {
+                        section_ratio[k] = (q / p).min(3.0);
+                    }
+                }
+            }
+            let curvature = at_sites(&ring, &h) * r;
+            let descriptor = at_sites(&ring, descriptor);
+            CandidateCut { kind, ring, toward_thin: n, strength, radius_rel: r / med, section_ratio, curvature, descriptor }
+        })
+        .collect()
+}
+
+/// Weights of the cut classifier over [`cut_features`] (logistic regression on the PSB
+/// development split, one set for every category; see `docs/quality-log.md`).
+const CUT_WEIGHTS: [f32; 16] = [
+    7.3310, 1.4052, 0.6215, -1.0583, 0.7958, 1.1580, 0.4893, 1.6531, -0.7732, -0.8849, 0.0031, 1.2597, -0.8494,
+    -2.1468, 0.9049, 0.1861,
+];
+/// Candidates scoring below this are dropped.
+const CUT_THRESHOLD: f32 = 0.5;
+/// Kept cuts suppress candidates whose centre is within this many loop radii.
+const CUT_DUPLICATE: f32 = 1.5;
+
+/// The classifier's inputs for one candidate.
+fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 16] {
+    let s = c.section_ratio;
+    let body = s[0].max(s[1]);
+    let limb = s[2].min(s[3]);
+    let k = |kind| if c.kind == kind { 1.0 } else { 0.0 };
+    let r = c.ring.mean_radius(c.ring.centroid());
+    [
+        1.0,
+        k(CandidateKind::Neck),
+        k(CandidateKind::Bend),
+        k(CandidateKind::Branch),
+        c.radius_rel.max(f32::MIN_POSITIVE).ln(),
+        (r / diagonal).max(f32::MIN_POSITIVE).ln(),
+        s[0] / 3.0,
+        s[1] / 3.0,
+        s[2] / 3.0,
+        s[3] / 3.0,
+        body / 3.0,
+        limb / 3.0,
+        s[1].min(s[2]) / 3.0,
+        c.curvature,
+        (c.descriptor + 1e-4).ln(),
+        k(CandidateKind::Peak) * (c.strength + 1e-4).ln(),
+    ]
+}
+
+/// The probability-like score of a candidate being a cut people make.
+#[doc(hidden)]
+pub fn cut_score(c: &CandidateCut, diagonal: f32) -> f32 {
+    let z: f32 = cut_features(c, diagonal).iter().zip(CUT_WEIGHTS).map(|(x, w)| x * w).sum();
+    1.0 / (1.0 + (-z).exp())
+}
+
+/// See the module docs.
+pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], params: &ExtractParams) -> Found {
+    let floor = params.threshold_quantile.max(CANDIDATE_QUANTILE);
+    let candidates = candidate_cuts(mesh, shape_radius, descriptor, floor, true);
+    let diagonal = mesh.bbox_diagonal();
+    let mut scored: Vec<(f32, CandidateCut)> = candidates.into_iter().map(|c| (cut_score(&c, diagonal), c)).collect();
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let total = scored.len();
+    let mut cuts: Vec<Cut> = Vec::new();
+    let mut duplicates = 0usize;
+    for (score, c) in scored {
+        match params.junction_count {
+            Some(k) if cuts.len() >= k => break,
+            None if score < CUT_THRESHOLD => break,
+            _ => {}
+        }
+        let cc = c.ring.centroid();
+        let r = c.ring.mean_radius(cc);
         if cuts.iter().any(|k| {
             let kc = k.ring.centroid();
-            kc.distance(rc) < SKELETON_DUPLICATE * r.max(k.ring.mean_radius(kc))
+            kc.distance(cc) < CUT_DUPLICATE * r.max(k.ring.mean_radius(kc))
         }) {
             duplicates += 1;
             continue;
         }
-        sk_added += 1;
-        cuts.push(Cut { ring, region: Vec::new(), toward_thin: c.axis, score: c.strength });
+        cuts.push(Cut { ring: c.ring, region: Vec::new(), toward_thin: c.toward_thin, score });
     }
-    Found {
-        cuts,
-        counters: vec![
-            ("peaks", peaks.len() as f64),
-            ("seeds_tried", tried as f64),
-            ("seeds_without_cut", failed as f64),
-            ("duplicate_cuts", duplicates as f64),
-            ("skeleton_cuts", sk_added as f64),
-            ("skeleton_without_cut", sk_failed as f64),
-        ],
-    }
+    Found { cuts, counters: vec![("candidates", total as f64), ("duplicate_cuts", duplicates as f64)] }
 }
 
 #[cfg(test)]

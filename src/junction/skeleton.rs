@@ -245,6 +245,11 @@ fn chain_from(nodes: &[Node], start: usize) -> Vec<usize> {
 
 /// Skeleton cut candidates; see the module docs.
 pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<Candidate> {
+    candidates_tagged(tree, params).into_iter().map(|(_, c)| c).collect()
+}
+
+/// [`candidates`] with their kind: 0 branch start, 1 neck, 2 bend.
+pub(crate) fn candidates_tagged(tree: &LevelTree, params: &SkeletonParams) -> Vec<(u8, Candidate)> {
     let nodes = &tree.nodes;
     let step = tree.step;
     let ring_r = |i: usize| nodes[i].perimeter / std::f32::consts::TAU;
@@ -279,12 +284,12 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<Candi
                 let b = (i + w).min(chain.len() - 1);
                 let axis = if b > a { dir_at(a, b) } else { Vec3::ZERO };
                 if axis != Vec3::ZERO {
-                    out.push(Candidate {
+                    out.push((0, Candidate {
                         center: nodes[chain[i]].center,
                         axis,
                         radius: ring_r(chain[i]),
                         strength: extent / r,
-                    });
+                    }));
                 }
             }
         }
@@ -305,12 +310,12 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<Candi
             if depth_rel >= params.neck_depth {
                 let axis = dir_at(i - w, i + w);
                 if axis != Vec3::ZERO {
-                    out.push(Candidate {
+                    out.push((1, Candidate {
                         center: nodes[chain[i]].center,
                         axis,
                         radius: ring_r(chain[i]),
                         strength: depth_rel,
-                    });
+                    }));
                 }
             }
         }
@@ -333,7 +338,7 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<Candi
                 let w = window(i, params.bend_window);
                 let axis = (dir_at(i - w, i) + dir_at(i, i + w)).normalize_or_zero();
                 if axis != Vec3::ZERO {
-                    out.push(Candidate { center: nodes[chain[i]].center, axis, radius: ring_r(chain[i]), strength: a });
+                    out.push((2, Candidate { center: nodes[chain[i]].center, axis, radius: ring_r(chain[i]), strength: a }));
                 }
             }
         }
