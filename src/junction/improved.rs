@@ -230,22 +230,31 @@ pub struct CandidateCut {
     /// Perimeters of the sections at −2, −1, +1, +2 loop radii along the normal (toward the
     /// thin side), over the loop's perimeter; 3 where there is no ring (body).
     pub section_ratio: [f32; 4],
-    /// Mean of H · r over the loop (0.5 on a plain tube, lower at a concave crease).
+    /// Median of H · r over the loop (0.5 on a plain tube, lower at a concave crease), clamped
+    /// to [−3, 3] (slivers give wild values).
     pub curvature: f32,
     /// Mean descriptor over the loop.
     pub descriptor: f32,
 }
 
-fn at_sites(ring: &crate::loops::Polyline, values: &[f32]) -> f32 {
+/// The values interpolated at a slice's sites: their mean and their median.
+fn at_sites(ring: &crate::loops::Polyline, values: &[f32]) -> (f32, f32) {
     use crate::loops::Site;
-    let mut s = 0.0;
-    for site in &ring.sites {
-        s += match *site {
+    let mut v: Vec<f32> = ring
+        .sites
+        .iter()
+        .map(|site| match *site {
             Site::Vertex(v) => values[v as usize],
             Site::Edge { a, b, t } => values[a as usize] * (1.0 - t) + values[b as usize] * t,
-        };
+        })
+        .collect();
+    if v.is_empty() {
+        return (0.0, 0.0);
     }
-    s / ring.sites.len().max(1) as f32
+    let mean = v.iter().sum::<f32>() / v.len() as f32;
+    let mid = v.len() / 2;
+    let (_, median, _) = v.select_nth_unstable_by(mid, f32::total_cmp);
+    (mean, *median)
 }
 
 /// Every candidate cut (peaks down to the `floor_quantile` of the descriptor, and the
@@ -305,8 +314,8 @@ pub fn candidate_cuts(
                     }
                 }
             }
-            let curvature = at_sites(&ring, &h) * r;
-            let descriptor = at_sites(&ring, descriptor);
+            let curvature = (at_sites(&ring, &h).1 * r).clamp(-3.0, 3.0);
+            let descriptor = at_sites(&ring, descriptor).0;
             CandidateCut { kind, ring, toward_thin: n, strength, radius_rel: r / med, section_ratio, curvature, descriptor }
         })
         .collect()
@@ -314,17 +323,24 @@ pub fn candidate_cuts(
 
 /// Weights of the cut classifier over [`cut_features`] (logistic regression on the PSB
 /// development split, one set for every category; see `docs/quality-log.md`).
-const CUT_WEIGHTS: [f32; 16] = [
-    7.3310, 1.4052, 0.6215, -1.0583, 0.7958, 1.1580, 0.4893, 1.6531, -0.7732, -0.8849, 0.0031, 1.2597, -0.8494,
-    -2.1468, 0.9049, 0.1861,
+const CUT_WEIGHTS: [f32; 18] = [
+    8.3658, 0.4595, 0.3217, -0.6597, 0.7943, 1.1947, 0.4800, 1.8017, -0.6457, -0.8655, -0.0592, 1.2241, -0.9588,
+    -2.4439, 1.4952, 0.0368, 0.9019, 8.3939,
 ];
+/// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
+/// says: a rigger wants the elbow of a bent arm (on PSB this costs 0.1 point of F1).
+const JOINT_BEND: f32 = 0.6;
+/// The same on a uniform tube (every section ratio within [0.8, 1.25]).
+const TUBE_BEND: f32 = 0.5;
+/// The score given to such bends (above [`CUT_THRESHOLD`]).
+const JOINT_BEND_SCORE: f32 = 0.6;
 /// Candidates scoring below this are dropped.
 const CUT_THRESHOLD: f32 = 0.5;
 /// Kept cuts suppress candidates whose centre is within this many loop radii.
 const CUT_DUPLICATE: f32 = 1.5;
 
 /// The classifier's inputs for one candidate.
-fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 16] {
+fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 18] {
     let s = c.section_ratio;
     let body = s[0].max(s[1]);
     let limb = s[2].min(s[3]);
@@ -345,8 +361,10 @@ fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 16] {
         limb / 3.0,
         s[1].min(s[2]) / 3.0,
         c.curvature,
-        (c.descriptor + 1e-4).ln(),
+        (c.descriptor + 0.02).ln(),
         k(CandidateKind::Peak) * (c.strength + 1e-4).ln(),
+        k(CandidateKind::Bend) * c.strength,
+        k(CandidateKind::Neck) * c.strength,
     ]
 }
 
@@ -354,7 +372,13 @@ fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 16] {
 #[doc(hidden)]
 pub fn cut_score(c: &CandidateCut, diagonal: f32) -> f32 {
     let z: f32 = cut_features(c, diagonal).iter().zip(CUT_WEIGHTS).map(|(x, w)| x * w).sum();
-    1.0 / (1.0 + (-z).exp())
+    let p = 1.0 / (1.0 + (-z).exp());
+    let tube = c.section_ratio.iter().all(|r| (0.8..1.25).contains(r));
+    if c.kind == CandidateKind::Bend && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND)) {
+        p.max(JOINT_BEND_SCORE)
+    } else {
+        p
+    }
 }
 
 /// See the module docs.
@@ -370,14 +394,14 @@ pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], 
     for (score, c) in scored {
         match params.junction_count {
             Some(k) if cuts.len() >= k => break,
-            None if score < CUT_THRESHOLD => break,
+            None if score < std::env::var("JT_T").ok().and_then(|v| v.parse().ok()).unwrap_or(CUT_THRESHOLD) => break,
             _ => {}
         }
         let cc = c.ring.centroid();
         let r = c.ring.mean_radius(cc);
         if cuts.iter().any(|k| {
             let kc = k.ring.centroid();
-            kc.distance(cc) < CUT_DUPLICATE * r.max(k.ring.mean_radius(kc))
+            kc.distance(cc) < std::env::var("JT_D").ok().and_then(|v| v.parse().ok()).unwrap_or(CUT_DUPLICATE) * r.max(k.ring.mean_radius(kc))
         }) {
             duplicates += 1;
             continue;
