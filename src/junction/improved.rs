@@ -39,25 +39,19 @@ const SCAN_REACH: f32 = 3.0;
 const SCAN_STEPS: usize = 31;
 /// The scanner's radius in limb radii: wider sections are body.
 const SCAN_RADIUS: f32 = 2.0;
-/// The seed quantile floor of the automatic mode.
-const PEAK_QUANTILE: f32 = 0.95;
 /// Peaks above this descriptor quantile are candidate seeds.
 const CANDIDATE_QUANTILE: f32 = 0.8;
 /// Consecutive rings that make a body-to-limb transition stable.
 const STABLE_RUN: usize = 3;
-/// A skeleton cut is dropped when its centre is within this many loop radii of a kept cut's
-/// (peak cuts come first: on the same limb they are the better-placed ones).
-const SKELETON_DUPLICATE: f32 = 1.5;
-/// Skeleton thresholds (ring radii, radians). Branch starts are off: they duplicate the peak
-/// cuts one or two radii down the limb (−3 to −18 points of F1 on Ant and Octopus).
+/// Skeleton thresholds (ring radii, radians): loose, since the classifier chooses.
 const SKELETON: SkeletonParams = SkeletonParams {
-    branches: false,
+    branches: true,
     min_branch_length: 1.5,
     branch_offset: 0.5,
     neck_window: 2.0,
-    neck_depth: 0.1,
+    neck_depth: 0.05,
     bend_window: 1.5,
-    bend_angle: 0.5,
+    bend_angle: 0.35,
 };
 
 /// `passes` rounds of averaging every vertex with its one-ring (uniform weights).
@@ -93,11 +87,10 @@ pub fn junctura_descriptor(mesh: &TriMesh, shape_radius: &[f32], k_neighbors: us
     Ok(junction_descriptor_with(&graph, &g))
 }
 
-/// Peak vertices by decreasing descriptor with non-maximum suppression (radius `SUPPRESSION`
-/// f). All vertices are ranked; `floor` is the descriptor value below which the automatic
-/// mode stops.
-fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32]) -> Vec<u32> {
-    let mut order: Vec<u32> = (0..descriptor.len() as u32).collect();
+/// Peak vertices above `floor` by decreasing descriptor, with non-maximum suppression
+/// (radius `SUPPRESSION` f).
+fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..descriptor.len() as u32).filter(|&v| descriptor[v as usize] > floor).collect();
     order.sort_by(|&a, &b| descriptor[b as usize].total_cmp(&descriptor[a as usize]).then(a.cmp(&b)));
     let mut kept: Vec<u32> = Vec::new();
     let mut grid: std::collections::HashMap<(i32, i32, i32), Vec<u32>> = std::collections::HashMap::new();
@@ -265,39 +258,42 @@ pub fn candidate_cuts(
     shape_radius: &[f32],
     descriptor: &[f32],
     floor_quantile: f32,
-    loose_skeleton: bool,
 ) -> Vec<CandidateCut> {
+    use rayon::prelude::*;
     let f: Vec<f32> = smoothed_log_radius(mesh, shape_radius).into_iter().map(f32::exp).collect();
     let med = quantile(&f, 0.5);
     let h = crate::baselines::mean_curvature(mesh);
     let floor = quantile(descriptor, floor_quantile);
-    let peaks = ranked_peaks(mesh, &f, descriptor);
-    let mut raw: Vec<(CandidateKind, crate::loops::Polyline, Vec3, f32)> = Vec::new();
-    let mut scratch = Vec::new();
-    for &seed in &peaks {
-        if descriptor[seed as usize] <= floor {
-            break;
-        }
-        let Some((medial, axis, limb)) = limb_frame(mesh, &f, seed, &mut scratch) else { continue };
-        let Some(ring) = cut_at(mesh, medial, axis, limb) else { continue };
-        raw.push((CandidateKind::Peak, ring, axis, descriptor[seed as usize]));
-    }
-    let tree = skeleton::level_tree(mesh, &f);
-    let params = if loose_skeleton {
-        SkeletonParams { branches: true, neck_depth: 0.05, bend_angle: 0.35, ..SKELETON }
-    } else {
-        SKELETON
-    };
-    for (kind, c) in skeleton::candidates_tagged(&tree, &params) {
-        let Some(ring) = skeleton_cut(mesh, &c) else { continue };
-        let kind = match kind {
-            0 => CandidateKind::Branch,
-            1 => CandidateKind::Neck,
-            _ => CandidateKind::Bend,
-        };
-        raw.push((kind, ring, c.axis, c.strength));
-    }
-    raw.into_iter()
+    let seeds = ranked_peaks(mesh, &f, descriptor, floor);
+    let (mut raw, skeleton_raw) = rayon::join(
+        || {
+            seeds
+                .par_iter()
+                .map_init(Vec::new, |scratch, &seed| {
+                    let (medial, axis, limb) = limb_frame(mesh, &f, seed, scratch)?;
+                    let ring = cut_at(mesh, medial, axis, limb)?;
+                    Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize]))
+                })
+                .flatten()
+                .collect::<Vec<_>>()
+        },
+        || {
+            let tree = skeleton::level_tree(mesh, &f);
+            skeleton::candidates(&tree, &SKELETON)
+                .into_par_iter()
+                .filter_map(|(kind, c)| {
+                    let kind = match kind {
+                        skeleton::Kind::Branch => CandidateKind::Branch,
+                        skeleton::Kind::Neck => CandidateKind::Neck,
+                        skeleton::Kind::Bend => CandidateKind::Bend,
+                    };
+                    Some((kind, skeleton_cut(mesh, &c)?, c.axis, c.strength))
+                })
+                .collect::<Vec<_>>()
+        },
+    );
+    raw.extend(skeleton_raw);
+    raw.into_par_iter()
         .map(|(kind, ring, hint, strength)| {
             let c = ring.centroid();
             let r = ring.mean_radius(c);
@@ -316,7 +312,16 @@ pub fn candidate_cuts(
             }
             let curvature = (at_sites(&ring, &h).1 * r).clamp(-3.0, 3.0);
             let descriptor = at_sites(&ring, descriptor).0;
-            CandidateCut { kind, ring, toward_thin: n, strength, radius_rel: r / med, section_ratio, curvature, descriptor }
+            CandidateCut {
+                kind,
+                ring,
+                toward_thin: n,
+                strength,
+                radius_rel: r / med,
+                section_ratio,
+                curvature,
+                descriptor,
+            }
         })
         .collect()
 }
@@ -384,7 +389,7 @@ pub fn cut_score(c: &CandidateCut, diagonal: f32) -> f32 {
 /// See the module docs.
 pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], params: &ExtractParams) -> Found {
     let floor = params.threshold_quantile.max(CANDIDATE_QUANTILE);
-    let candidates = candidate_cuts(mesh, shape_radius, descriptor, floor, true);
+    let candidates = candidate_cuts(mesh, shape_radius, descriptor, floor);
     let diagonal = mesh.bbox_diagonal();
     let mut scored: Vec<(f32, CandidateCut)> = candidates.into_iter().map(|c| (cut_score(&c, diagonal), c)).collect();
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -401,7 +406,9 @@ pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], 
         let r = c.ring.mean_radius(cc);
         if cuts.iter().any(|k| {
             let kc = k.ring.centroid();
-            kc.distance(cc) < std::env::var("JT_D").ok().and_then(|v| v.parse().ok()).unwrap_or(CUT_DUPLICATE) * r.max(k.ring.mean_radius(kc))
+            kc.distance(cc)
+                < std::env::var("JT_D").ok().and_then(|v| v.parse().ok()).unwrap_or(CUT_DUPLICATE)
+                    * r.max(k.ring.mean_radius(kc))
         }) {
             duplicates += 1;
             continue;

@@ -51,6 +51,17 @@ pub(crate) struct Candidate {
     pub strength: f32,
 }
 
+/// What a candidate is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// The start of a branch leaving a branch point (a limb attachment).
+    Branch,
+    /// A perimeter minimum along a chain.
+    Neck,
+    /// A bend of the chain of centroids.
+    Bend,
+}
+
 /// The level-set tree of a mesh: nodes by level then by position, and the level step.
 pub(crate) struct LevelTree {
     pub nodes: Vec<Node>,
@@ -244,12 +255,7 @@ fn chain_from(nodes: &[Node], start: usize) -> Vec<usize> {
 }
 
 /// Skeleton cut candidates; see the module docs.
-pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<Candidate> {
-    candidates_tagged(tree, params).into_iter().map(|(_, c)| c).collect()
-}
-
-/// [`candidates`] with their kind: 0 branch start, 1 neck, 2 bend.
-pub(crate) fn candidates_tagged(tree: &LevelTree, params: &SkeletonParams) -> Vec<(u8, Candidate)> {
+pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind, Candidate)> {
     let nodes = &tree.nodes;
     let step = tree.step;
     let ring_r = |i: usize| nodes[i].perimeter / std::f32::consts::TAU;
@@ -284,12 +290,15 @@ pub(crate) fn candidates_tagged(tree: &LevelTree, params: &SkeletonParams) -> Ve
                 let b = (i + w).min(chain.len() - 1);
                 let axis = if b > a { dir_at(a, b) } else { Vec3::ZERO };
                 if axis != Vec3::ZERO {
-                    out.push((0, Candidate {
-                        center: nodes[chain[i]].center,
-                        axis,
-                        radius: ring_r(chain[i]),
-                        strength: extent / r,
-                    }));
+                    out.push((
+                        Kind::Branch,
+                        Candidate {
+                            center: nodes[chain[i]].center,
+                            axis,
+                            radius: ring_r(chain[i]),
+                            strength: extent / r,
+                        },
+                    ));
                 }
             }
         }
@@ -310,12 +319,15 @@ pub(crate) fn candidates_tagged(tree: &LevelTree, params: &SkeletonParams) -> Ve
             if depth_rel >= params.neck_depth {
                 let axis = dir_at(i - w, i + w);
                 if axis != Vec3::ZERO {
-                    out.push((1, Candidate {
-                        center: nodes[chain[i]].center,
-                        axis,
-                        radius: ring_r(chain[i]),
-                        strength: depth_rel,
-                    }));
+                    out.push((
+                        Kind::Neck,
+                        Candidate {
+                            center: nodes[chain[i]].center,
+                            axis,
+                            radius: ring_r(chain[i]),
+                            strength: depth_rel,
+                        },
+                    ));
                 }
             }
         }
@@ -338,7 +350,10 @@ pub(crate) fn candidates_tagged(tree: &LevelTree, params: &SkeletonParams) -> Ve
                 let w = window(i, params.bend_window);
                 let axis = (dir_at(i - w, i) + dir_at(i, i + w)).normalize_or_zero();
                 if axis != Vec3::ZERO {
-                    out.push((2, Candidate { center: nodes[chain[i]].center, axis, radius: ring_r(chain[i]), strength: a }));
+                    out.push((
+                        Kind::Bend,
+                        Candidate { center: nodes[chain[i]].center, axis, radius: ring_r(chain[i]), strength: a },
+                    ));
                 }
             }
         }
