@@ -228,6 +228,10 @@ pub struct CandidateCut {
     pub curvature: f32,
     /// Mean descriptor over the loop.
     pub descriptor: f32,
+    /// Bends on the same skeleton chain (bends only).
+    pub chain_bends: u32,
+    /// The bend angle over twice the window (bends only).
+    pub wide_angle: f32,
 }
 
 /// The values interpolated at a slice's sites: their mean and their median.
@@ -272,7 +276,7 @@ pub fn candidate_cuts(
                 .map_init(Vec::new, |scratch, &seed| {
                     let (medial, axis, limb) = limb_frame(mesh, &f, seed, scratch)?;
                     let ring = cut_at(mesh, medial, axis, limb)?;
-                    Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize]))
+                    Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize], 0, 0.0))
                 })
                 .flatten()
                 .collect::<Vec<_>>()
@@ -287,14 +291,14 @@ pub fn candidate_cuts(
                         skeleton::Kind::Neck => CandidateKind::Neck,
                         skeleton::Kind::Bend => CandidateKind::Bend,
                     };
-                    Some((kind, skeleton_cut(mesh, &c)?, c.axis, c.strength))
+                    Some((kind, skeleton_cut(mesh, &c)?, c.axis, c.strength, c.chain_bends, c.wide_angle))
                 })
                 .collect::<Vec<_>>()
         },
     );
     raw.extend(skeleton_raw);
     raw.into_par_iter()
-        .map(|(kind, ring, hint, strength)| {
+        .map(|(kind, ring, hint, strength, chain_bends, wide_angle)| {
             let c = ring.centroid();
             let r = ring.mean_radius(c);
             let mut n = ring.plane_normal();
@@ -321,6 +325,8 @@ pub fn candidate_cuts(
                 section_ratio,
                 curvature,
                 descriptor,
+                chain_bends,
+                wide_angle,
             }
         })
         .collect()
@@ -335,6 +341,9 @@ const CUT_WEIGHTS: [f32; 18] = [
 /// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
 /// says: a rigger wants the elbow of a bent arm (on PSB this costs 0.1 point of F1).
 const JOINT_BEND: f32 = 0.6;
+/// A joint bend is localised: its angle over twice the window is below this multiple of its
+/// angle (a uniformly curved tube, such as a tentacle or a vase handle, gives about 2).
+const LOCALISED: f32 = 1.25;
 /// The same on a uniform tube (every section ratio within [0.8, 1.25]).
 const TUBE_BEND: f32 = 0.5;
 /// The score given to such bends (above [`CUT_THRESHOLD`]).
@@ -379,7 +388,8 @@ pub fn cut_score(c: &CandidateCut, diagonal: f32) -> f32 {
     let z: f32 = cut_features(c, diagonal).iter().zip(CUT_WEIGHTS).map(|(x, w)| x * w).sum();
     let p = 1.0 / (1.0 + (-z).exp());
     let tube = c.section_ratio.iter().all(|r| (0.8..1.25).contains(r));
-    if c.kind == CandidateKind::Bend && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND)) {
+    let localised = c.wide_angle < LOCALISED * c.strength;
+    if c.kind == CandidateKind::Bend && localised && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND)) {
         p.max(JOINT_BEND_SCORE)
     } else {
         p

@@ -49,6 +49,11 @@ pub(crate) struct Candidate {
     pub radius: f32,
     /// Strength for ranking (larger first): relative depth, angle, or branch length.
     pub strength: f32,
+    /// Bends on the candidate's chain (bends only; 0 otherwise).
+    pub chain_bends: u32,
+    /// The bend angle over twice the window (bends only): about the same as `strength` for a
+    /// localised bend (an elbow), about twice it along a uniformly curved tube.
+    pub wide_angle: f32,
 }
 
 /// What a candidate is.
@@ -297,6 +302,8 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind
                             axis,
                             radius: ring_r(chain[i]),
                             strength: extent / r,
+                            chain_bends: 0,
+                            wide_angle: 0.0,
                         },
                     ));
                 }
@@ -326,6 +333,8 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind
                             axis,
                             radius: ring_r(chain[i]),
                             strength: depth_rel,
+                            chain_bends: 0,
+                            wide_angle: 0.0,
                         },
                     ));
                 }
@@ -344,6 +353,7 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind
                 *angle = d1.dot(d2).clamp(-1.0, 1.0).acos();
             }
         }
+        let first_bend = out.len();
         for i in 1..chain.len().saturating_sub(1) {
             let a = angles[i];
             if a >= params.bend_angle && a >= angles[i - 1] && a > angles[i + 1] {
@@ -352,10 +362,30 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind
                 if axis != Vec3::ZERO {
                     out.push((
                         Kind::Bend,
-                        Candidate { center: nodes[chain[i]].center, axis, radius: ring_r(chain[i]), strength: a },
+                        Candidate {
+                            center: nodes[chain[i]].center,
+                            axis,
+                            radius: ring_r(chain[i]),
+                            strength: a,
+                            chain_bends: 0,
+                            wide_angle: {
+                                let w2 = 2 * w;
+                                let (lo, hi) = (i.saturating_sub(w2), (i + w2).min(chain.len() - 1));
+                                let (d1, d2) = (dir_at(lo, i), dir_at(i, hi));
+                                if d1 != Vec3::ZERO && d2 != Vec3::ZERO {
+                                    d1.dot(d2).clamp(-1.0, 1.0).acos()
+                                } else {
+                                    a
+                                }
+                            },
+                        },
                     ));
                 }
             }
+        }
+        let bends = (out.len() - first_bend) as u32;
+        for (_, c) in &mut out[first_bend..] {
+            c.chain_bends = bends;
         }
     }
     out
