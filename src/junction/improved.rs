@@ -230,6 +230,11 @@ pub struct CandidateCut {
     pub descriptor: f32,
     /// Bends on the same skeleton chain (bends only).
     pub chain_bends: u32,
+    /// Area of the smaller side of the loop over the mesh's area (0.5 when it does not
+    /// separate the mesh).
+    pub part_area: f32,
+    /// Whether the loop separates the mesh.
+    pub separates: bool,
     /// The bend angle over twice the window (bends only).
     pub wide_angle: f32,
 }
@@ -254,6 +259,70 @@ fn at_sites(ring: &crate::loops::Polyline, values: &[f32]) -> (f32, f32) {
     (mean, *median)
 }
 
+/// How a loop splits its mesh: (area of the smaller side over the mesh's area, `true` when
+/// the loop separates the mesh). Floods both sides at once from the vertices next to the
+/// loop, never crossing its plane within its reach (the ring's farthest point from its
+/// centre, plus one edge), so the cost is that of the smaller side; a loop that does not
+/// separate (around a handle) is found when the floods meet.
+fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], total: f32) -> (f32, bool) {
+    use crate::loops::Site;
+    use std::collections::VecDeque;
+    let c = ring.centroid();
+    let n = ring.plane_normal();
+    let mut reach = ring.segments().map(|(a, b)| a.distance(c).max(b.distance(c))).fold(0.0f32, f32::max);
+    let mut longest = 0.0f32;
+    for site in &ring.sites {
+        if let Site::Edge { a, b, .. } = *site {
+            longest = longest.max(mesh.position(a as usize).distance(mesh.position(b as usize)));
+        }
+    }
+    reach += longest;
+    let blocked = |u: u32, v: u32| {
+        let (pu, pv) = (mesh.position(u as usize), mesh.position(v as usize));
+        ((pu - c).dot(n) >= 0.0) != ((pv - c).dot(n) >= 0.0) && pu.distance(c) <= reach && pv.distance(c) <= reach
+    };
+    let mut side = vec![0u8; mesh.vertex_count()];
+    let mut queues = [VecDeque::new(), VecDeque::new()];
+    let mut area = [0.0f32; 2];
+    for site in &ring.sites {
+        if let Site::Edge { a, b, .. } = *site {
+            for v in [a, b] {
+                let k = usize::from((mesh.position(v as usize) - c).dot(n) >= 0.0);
+                if side[v as usize] == 0 {
+                    side[v as usize] = k as u8 + 1;
+                    area[k] += areas[v as usize];
+                    queues[k].push_back(v);
+                }
+            }
+        }
+    }
+    if queues.iter().any(VecDeque::is_empty) {
+        return (0.5, false);
+    }
+    let adj = mesh.adjacency();
+    loop {
+        for k in 0..2 {
+            let Some(v) = queues[k].pop_front() else {
+                return ((area[k] / total).min(0.5), true);
+            };
+            for &u in adj.neighbors(v as usize) {
+                if blocked(v, u) {
+                    continue;
+                }
+                match side[u as usize] {
+                    0 => {
+                        side[u as usize] = k as u8 + 1;
+                        area[k] += areas[u as usize];
+                        queues[k].push_back(u);
+                    }
+                    s if s == 2 - k as u8 => return (0.5, false),
+                    _ => {}
+                }
+            }
+        }
+    }
+}
+
 /// Every candidate cut (peaks down to the `floor_quantile` of the descriptor, and the
 /// skeleton's necks, bends and branch starts under `skeleton`), without de-duplication.
 #[doc(hidden)]
@@ -267,6 +336,8 @@ pub fn candidate_cuts(
     let f: Vec<f32> = smoothed_log_radius(mesh, shape_radius).into_iter().map(f32::exp).collect();
     let med = quantile(&f, 0.5);
     let h = crate::baselines::mean_curvature(mesh);
+    let areas = super::vertex_areas(mesh);
+    let total_area = areas.iter().sum::<f32>().max(f32::MIN_POSITIVE);
     let floor = quantile(descriptor, floor_quantile);
     let seeds = ranked_peaks(mesh, &f, descriptor, floor);
     let (mut raw, skeleton_raw) = rayon::join(
@@ -316,6 +387,7 @@ pub fn candidate_cuts(
             }
             let curvature = (at_sites(&ring, &h).1 * r).clamp(-3.0, 3.0);
             let descriptor = at_sites(&ring, descriptor).0;
+            let (part_area, separates) = part_split(mesh, &ring, &areas, total_area);
             CandidateCut {
                 kind,
                 ring,
@@ -327,6 +399,8 @@ pub fn candidate_cuts(
                 descriptor,
                 chain_bends,
                 wide_angle,
+                part_area,
+                separates,
             }
         })
         .collect()
@@ -334,9 +408,9 @@ pub fn candidate_cuts(
 
 /// Weights of the cut classifier over [`cut_features`] (logistic regression on the PSB
 /// development split, one set for every category; see `docs/quality-log.md`).
-const CUT_WEIGHTS: [f32; 18] = [
-    8.3658, 0.4595, 0.3217, -0.6597, 0.7943, 1.1947, 0.4800, 1.8017, -0.6457, -0.8655, -0.0592, 1.2241, -0.9588,
-    -2.4439, 1.4952, 0.0368, 0.9019, 8.3939,
+const CUT_WEIGHTS: [f32; 22] = [
+    3.9212, 0.1418, 0.2010, -0.9495, 0.0058, 0.2144, 0.7090, 2.1281, -0.0247, -0.1894, 0.3166, 0.7643, -0.8704,
+    -1.8663, 1.1633, 0.0721, 0.3914, 5.3972, 0.4912, 0.6780, -0.0408, 0.0210,
 ];
 /// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
 /// says: a rigger wants the elbow of a bent arm (on PSB this costs 0.1 point of F1).
@@ -354,7 +428,7 @@ const CUT_THRESHOLD: f32 = 0.5;
 const CUT_DUPLICATE: f32 = 1.5;
 
 /// The classifier's inputs for one candidate.
-fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 18] {
+fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 22] {
     let s = c.section_ratio;
     let body = s[0].max(s[1]);
     let limb = s[2].min(s[3]);
@@ -379,6 +453,10 @@ fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 18] {
         k(CandidateKind::Peak) * (c.strength + 1e-4).ln(),
         k(CandidateKind::Bend) * c.strength,
         k(CandidateKind::Neck) * c.strength,
+        c.part_area.max(1e-5).ln(),
+        if c.separates { 1.0 } else { 0.0 },
+        c.part_area.max(1e-5).ln().powi(2),
+        k(CandidateKind::Bend) * c.wide_angle,
     ]
 }
 
