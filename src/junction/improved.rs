@@ -122,6 +122,62 @@ fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32) -> Ve
     kept
 }
 
+/// Face centroids in a uniform grid, for the faces near a point without a pass over the mesh.
+struct FaceGrid {
+    cell: f32,
+    /// The largest distance from a face's centroid to its corners.
+    bound: f32,
+    cells: std::collections::HashMap<(i32, i32, i32), Vec<u32>>,
+}
+
+impl FaceGrid {
+    fn new(mesh: &TriMesh, cell: f32) -> Self {
+        let v = mesh.vertices();
+        let mut cells: std::collections::HashMap<(i32, i32, i32), Vec<u32>> = std::collections::HashMap::new();
+        let mut bound = 0.0f32;
+        for (fi, t) in mesh.triangles().iter().enumerate() {
+            let p = t.map(|i| Vec3::from(v[i as usize]));
+            let g = (p[0] + p[1] + p[2]) / 3.0;
+            bound = bound.max(p.iter().map(|q| q.distance(g)).fold(0.0, f32::max));
+            let k = ((g.x / cell).floor() as i32, (g.y / cell).floor() as i32, (g.z / cell).floor() as i32);
+            cells.entry(k).or_default().push(fi as u32);
+        }
+        FaceGrid { cell, bound, cells }
+    }
+
+    /// Every face whose centroid lies in a grid cell that meets the ball of radius
+    /// `radius + bound` about `p`: a superset of the faces within `radius` of `p`.
+    fn near(&self, p: Vec3, radius: f32) -> Vec<u32> {
+        let r = radius + self.bound;
+        let lo = ((p - r) / self.cell).floor();
+        let hi = ((p + r) / self.cell).floor();
+        let mut out = Vec::new();
+        for x in lo.x as i32..=hi.x as i32 {
+            for y in lo.y as i32..=hi.y as i32 {
+                for z in lo.z as i32..=hi.z as i32 {
+                    if let Some(list) = self.cells.get(&(x, y, z)) {
+                        out.extend_from_slice(list);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// An axis scanner over the faces near its cylinder.
+    fn scanner<'m>(
+        &self,
+        mesh: &'m TriMesh,
+        center: Vec3,
+        axis: Vec3,
+        radius: f32,
+        half_length: f32,
+    ) -> Option<AxisScanner<'m>> {
+        let faces = self.near(center, radius.hypot(half_length));
+        AxisScanner::from_faces(mesh, &faces, center, axis, radius, half_length).ok()
+    }
+}
+
 /// The limb frame at a seed: (medial point, unit axis toward the thin side, limb radius).
 fn limb_frame(mesh: &TriMesh, f: &[f32], seed: u32, scratch: &mut Vec<f32>) -> Option<(Vec3, Vec3, f32)> {
     let reach = NEIGHBOURHOOD * f[seed as usize];
@@ -159,9 +215,9 @@ fn limb_frame(mesh: &TriMesh, f: &[f32], seed: u32, scratch: &mut Vec<f32>) -> O
 }
 
 /// The cut at a seed: the ring where the perimeter drops most from body to limb.
-fn cut_at(mesh: &TriMesh, medial: Vec3, axis: Vec3, limb: f32) -> Option<crate::loops::Polyline> {
+fn cut_at(mesh: &TriMesh, grid: &FaceGrid, medial: Vec3, axis: Vec3, limb: f32) -> Option<crate::loops::Polyline> {
     let reach = SCAN_REACH * limb;
-    let scanner = AxisScanner::new(mesh, medial, axis, SCAN_RADIUS * limb, reach * 1.01).ok()?;
+    let scanner = grid.scanner(mesh, medial, axis, SCAN_RADIUS * limb, reach * 1.01)?;
     let offsets: Vec<f32> =
         (0..SCAN_STEPS).map(|i| -reach + 2.0 * reach * i as f32 / (SCAN_STEPS - 1) as f32).collect();
     let samples = scanner.scan(&offsets);
@@ -193,8 +249,8 @@ fn cut_at(mesh: &TriMesh, medial: Vec3, axis: Vec3, limb: f32) -> Option<crate::
 
 /// The plane cut orthogonal to the skeleton at a candidate: the ring around the skeleton
 /// point, within `SCAN_RADIUS` ring radii of it.
-fn skeleton_cut(mesh: &TriMesh, c: &skeleton::Candidate) -> Option<crate::loops::Polyline> {
-    let scanner = AxisScanner::new(mesh, c.center, c.axis, SCAN_RADIUS * c.radius, c.radius).ok()?;
+fn skeleton_cut(mesh: &TriMesh, grid: &FaceGrid, c: &skeleton::Candidate) -> Option<crate::loops::Polyline> {
+    let scanner = grid.scanner(mesh, c.center, c.axis, SCAN_RADIUS * c.radius, c.radius)?;
     let ring = scanner.ring_at(0.0)?;
     (ring.closed && ring.len() >= 3 && !ring.self_intersects()).then_some(ring)
 }
@@ -337,6 +393,7 @@ pub fn candidate_cuts(
     let med = quantile(&f, 0.5);
     let h = crate::baselines::mean_curvature(mesh);
     let areas = super::vertex_areas(mesh);
+    let grid = FaceGrid::new(mesh, 2.0 * med.max(f32::MIN_POSITIVE));
     let total_area = areas.iter().sum::<f32>().max(f32::MIN_POSITIVE);
     let floor = quantile(descriptor, floor_quantile);
     let seeds = ranked_peaks(mesh, &f, descriptor, floor);
@@ -346,7 +403,7 @@ pub fn candidate_cuts(
                 .par_iter()
                 .map_init(Vec::new, |scratch, &seed| {
                     let (medial, axis, limb) = limb_frame(mesh, &f, seed, scratch)?;
-                    let ring = cut_at(mesh, medial, axis, limb)?;
+                    let ring = cut_at(mesh, &grid, medial, axis, limb)?;
                     Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize], 0, 0.0))
                 })
                 .flatten()
@@ -362,7 +419,7 @@ pub fn candidate_cuts(
                         skeleton::Kind::Neck => CandidateKind::Neck,
                         skeleton::Kind::Bend => CandidateKind::Bend,
                     };
-                    Some((kind, skeleton_cut(mesh, &c)?, c.axis, c.strength, c.chain_bends, c.wide_angle))
+                    Some((kind, skeleton_cut(mesh, &grid, &c)?, c.axis, c.strength, c.chain_bends, c.wide_angle))
                 })
                 .collect::<Vec<_>>()
         },
@@ -378,7 +435,7 @@ pub fn candidate_cuts(
             }
             let p = ring.perimeter().max(f32::MIN_POSITIVE);
             let mut section_ratio = [3.0f32; 4];
-            if let Ok(sc) = AxisScanner::new(mesh, c, n, SCAN_RADIUS * r, 2.05 * r) {
+            if let Some(sc) = grid.scanner(mesh, c, n, SCAN_RADIUS * r, 2.05 * r) {
                 for (k, s) in sc.scan(&[-2.0 * r, -r, r, 2.0 * r]).into_iter().enumerate() {
                     if let Some(q) = s.perimeter {
                         section_ratio[k] = (q / p).min(3.0);
