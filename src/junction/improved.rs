@@ -40,7 +40,7 @@ const SCAN_STEPS: usize = 31;
 /// The scanner's radius in limb radii: wider sections are body.
 const SCAN_RADIUS: f32 = 2.0;
 /// Peaks above this descriptor quantile are candidate seeds.
-const CANDIDATE_QUANTILE: f32 = 0.8;
+const CANDIDATE_QUANTILE: f32 = 0.7;
 /// Consecutive rings that make a body-to-limb transition stable.
 const STABLE_RUN: usize = 3;
 /// Skeleton thresholds (ring radii, radians): loose, since the classifier chooses.
@@ -174,7 +174,7 @@ impl FaceGrid {
         half_length: f32,
     ) -> Option<AxisScanner<'m>> {
         let faces = self.near(center, radius.hypot(half_length));
-        AxisScanner::from_faces(mesh, &faces, center, axis, radius, half_length).ok()
+        AxisScanner::from_unique_faces(mesh, &faces, center, axis, radius, half_length).ok()
     }
 }
 
@@ -393,7 +393,7 @@ pub fn candidate_cuts(
     let med = quantile(&f, 0.5);
     let h = crate::baselines::mean_curvature(mesh);
     let areas = super::vertex_areas(mesh);
-    let grid = FaceGrid::new(mesh, 2.0 * med.max(f32::MIN_POSITIVE));
+    let grid = FaceGrid::new(mesh, med.max(f32::MIN_POSITIVE));
     let total_area = areas.iter().sum::<f32>().max(f32::MIN_POSITIVE);
     let floor = quantile(descriptor, floor_quantile);
     let seeds = ranked_peaks(mesh, &f, descriptor, floor);
@@ -466,8 +466,8 @@ pub fn candidate_cuts(
 /// Weights of the cut classifier over [`cut_features`] (logistic regression on the PSB
 /// development split, one set for every category; see `docs/quality-log.md`).
 const CUT_WEIGHTS: [f32; 22] = [
-    3.9212, 0.1418, 0.2010, -0.9495, 0.0058, 0.2144, 0.7090, 2.1281, -0.0247, -0.1894, 0.3166, 0.7643, -0.8704,
-    -1.8663, 1.1633, 0.0721, 0.3914, 5.3972, 0.4912, 0.6780, -0.0408, 0.0210,
+    4.0279, 0.0897, 0.1595, -1.0350, 0.0183, 0.2688, 0.7733, 2.0945, -0.0187, -0.1710, 0.3960, 0.7672, -0.8677,
+    -1.9566, 1.1057, 0.1576, 0.3113, 5.2963, 0.4710, 0.5335, -0.0340, -0.0006,
 ];
 /// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
 /// says: a rigger wants the elbow of a bent arm (on PSB this costs 0.1 point of F1).
