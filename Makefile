@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml junctura.pyi
 
-.PHONY: all venv wheel demo test test-rust test-py bench evaluate lint clean
+.PHONY: all venv wheel demo test test-rust test-py bench evaluate fit-cuts lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -53,6 +53,18 @@ bench: $(WHEEL_STAMP)
 evaluate:
 	cargo build --release
 	$(PY) scripts/eval_tables.py --out docs/evaluation.md
+
+# Refit the junctura method's cut classifier (src/junction/cut_model.rs) on a PSB folder:
+# dump every candidate cut with its features and its agreement with each human cut, then
+# fit gradient-boosted trees (scikit-learn, in its own venv) and print the per-category
+# check with each category held out. See docs/quality-log.md.
+FIT_VENV ?= .venv-fit
+PSB ?= ../shared/psb
+fit-cuts:
+	test -x $(FIT_VENV)/bin/python || $(PYTHON) -m venv $(FIT_VENV)
+	$(FIT_VENV)/bin/pip install --quiet -r requirements-fit.txt
+	cargo run --release --example cut_candidates -- $(PSB) target/cut_candidates.jsonl
+	$(FIT_VENV)/bin/python scripts/fit_cut_model.py target/cut_candidates.jsonl --out src/junction/cut_model.rs
 
 lint:
 	cargo fmt --all -- --check

@@ -463,12 +463,6 @@ pub fn candidate_cuts(
         .collect()
 }
 
-/// Weights of the cut classifier over [`cut_features`] (logistic regression on the PSB
-/// development split, one set for every category; see `docs/quality-log.md`).
-const CUT_WEIGHTS: [f32; 22] = [
-    4.0279, 0.0897, 0.1595, -1.0350, 0.0183, 0.2688, 0.7733, 2.0945, -0.0187, -0.1710, 0.3960, 0.7672, -0.8677,
-    -1.9566, 1.1057, 0.1576, 0.3113, 5.2963, 0.4710, 0.5335, -0.0340, -0.0006,
-];
 /// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
 /// says: a rigger wants the elbow of a bent arm (on PSB this costs 0.1 point of F1).
 const JOINT_BEND: f32 = 0.6;
@@ -480,12 +474,17 @@ const TUBE_BEND: f32 = 0.5;
 /// The score given to such bends (above [`CUT_THRESHOLD`]).
 const JOINT_BEND_SCORE: f32 = 0.6;
 /// Candidates scoring below this are dropped.
-const CUT_THRESHOLD: f32 = 0.5;
+const CUT_THRESHOLD: f32 = 0.4;
 /// Kept cuts suppress candidates whose centre is within this many loop radii.
 const CUT_DUPLICATE: f32 = 1.5;
 
-/// The classifier's inputs for one candidate.
-fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 22] {
+/// Length of [`cut_features`].
+pub const FEATURES: usize = 22;
+
+/// The classifier's inputs for one candidate (in this order; `scripts/fit_cut_model.py`
+/// reads them from `examples/cut_candidates.rs`).
+#[doc(hidden)]
+pub fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; FEATURES] {
     let s = c.section_ratio;
     let body = s[0].max(s[1]);
     let limb = s[2].min(s[3]);
@@ -517,11 +516,21 @@ fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; 22] {
     ]
 }
 
-/// The probability-like score of a candidate being a cut people make.
+/// The predicted fraction of people who cut at a candidate ([`super::cut_model`]), raised to
+/// [`JOINT_BEND_SCORE`] for joint bends.
 #[doc(hidden)]
 pub fn cut_score(c: &CandidateCut, diagonal: f32) -> f32 {
-    let z: f32 = cut_features(c, diagonal).iter().zip(CUT_WEIGHTS).map(|(x, w)| x * w).sum();
-    let p = 1.0 / (1.0 + (-z).exp());
+    let x = cut_features(c, diagonal);
+    let p = super::cut_model::ROOTS.iter().fold(super::cut_model::BASE, |acc, &root| {
+        let mut i = root as usize;
+        loop {
+            let (feature, threshold, left, right, value) = super::cut_model::NODES[i];
+            if feature < 0 {
+                break acc + value;
+            }
+            i = if x[feature as usize] <= threshold { left } else { right } as usize;
+        }
+    });
     let tube = c.section_ratio.iter().all(|r| (0.8..1.25).contains(r));
     let localised = c.wide_angle < LOCALISED * c.strength;
     if c.kind == CandidateKind::Bend && localised && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND)) {

@@ -17,6 +17,7 @@
 //! descriptor), reference point r = p − f(p)·n → [`reference_points`], handle loop →
 //! [`Junction::loop_points`].
 
+mod cut_model;
 mod graph;
 pub mod improved;
 pub mod paper;

@@ -1,0 +1,70 @@
+//! Writes every candidate cut of the junctura method on a PSB folder, with its classifier
+//! features and its agreement with each human segmentation, one JSON line per model: the
+//! input of `scripts/fit_cut_model.py` (`make fit-cuts`).
+//!
+//! `cargo run --release --example cut_candidates -- <psb dir> <out.jsonl> [category ...]`
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "a development tool: a panic is a failure")]
+use junctura::TriMesh;
+use junctura::eval::{ModelTruth, PointSet, Psb, resample_loop, symmetric_mean_distance};
+use junctura::junction::improved::{candidate_cuts, cut_features, junctura_descriptor};
+use junctura::sdf::{SdfParams, compute_shape_radius};
+use std::io::Write;
+
+/// The candidate floor of the method (`CANDIDATE_QUANTILE` in `src/junction/improved.rs`).
+const FLOOR: f32 = 0.7;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [psb_dir, out, categories @ ..] = args.as_slice() else {
+        eprintln!("usage: cut_candidates <psb dir> <out.jsonl> [category ...]");
+        std::process::exit(2);
+    };
+    let psb = Psb::open(psb_dir).expect("a PSB folder");
+    let mut file = std::io::BufWriter::new(std::fs::File::create(out).expect("the output file"));
+    for entry in psb.select(categories).expect("known categories") {
+        let model = psb.load(entry.id).unwrap();
+        let truth = ModelTruth::new(&model).unwrap();
+        let mesh = TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
+        let f = compute_shape_radius(&mesh, &SdfParams::default()).unwrap().radius_per_vertex;
+        let d = junctura_descriptor(&mesh, &f, 20).unwrap();
+        let diagonal = mesh.bbox_diagonal();
+        let cuts: Vec<Vec<(PointSet, f64)>> = truth
+            .segmentations
+            .iter()
+            .map(|s| s.cuts.iter().map(|c| (PointSet::new(c.points.clone()), c.radius())).collect())
+            .collect();
+        let rows: Vec<serde_json::Value> = candidate_cuts(&mesh, &f, &d, FLOOR)
+            .iter()
+            .map(|c| {
+                let loop_set = PointSet::new(resample_loop(&c.ring.points, truth.spacing()));
+                // Per segmentation: the closest cut (index, distance in cut radii), or -1.
+                let (best, dr): (Vec<i64>, Vec<f64>) = cuts
+                    .iter()
+                    .map(|s| {
+                        s.iter()
+                            .enumerate()
+                            .map(|(k, (set, r))| (k as i64, symmetric_mean_distance(&loop_set, set) / r))
+                            .min_by(|a, b| a.1.total_cmp(&b.1))
+                            .unwrap_or((-1, 1e9))
+                    })
+                    .unzip();
+                let centre = c.ring.centroid();
+                serde_json::json!({
+                    "kind": format!("{:?}", c.kind),
+                    "strength": c.strength,
+                    "wide_angle": c.wide_angle,
+                    "sections": c.section_ratio,
+                    "center": centre.to_array(),
+                    "r": c.ring.mean_radius(centre),
+                    "x": cut_features(c, diagonal),
+                    "best": best,
+                    "dr": dr,
+                })
+            })
+            .collect();
+        let counts: Vec<usize> = cuts.iter().map(Vec::len).collect();
+        let line = serde_json::json!({"id": entry.id, "cat": entry.category, "cuts": counts, "cands": rows});
+        writeln!(file, "{line}").unwrap();
+        eprintln!("{} {}: {} candidates", entry.id, entry.category, rows.len());
+    }
+}

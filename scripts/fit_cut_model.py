@@ -1,0 +1,182 @@
+"""Fit the junctura method's cut classifier and write it as Rust (`make fit-cuts`).
+
+Input: the JSON lines of `examples/cut_candidates.rs` (every candidate cut of every PSB model,
+its features, and per human segmentation the distance to the closest cut in cut radii).
+Label of a candidate: the fraction q of the model's segmentations with a cut within one cut
+radius (the protocol's admissibility). Model: gradient-boosted regression trees on q (one
+model for every category). Printed: an approximate F1 per category (distinct cuts matched,
+no one-to-one conflicts) for the fitted model, and leave-one-category-out, where each
+category is scored by a model fitted on the seven others, the check that the classifier
+does not learn categories. Output: `src/junction/cut_model.rs`.
+
+    python scripts/fit_cut_model.py candidates.jsonl --out src/junction/cut_model.rs
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+from sklearn.ensemble import GradientBoostingRegressor
+
+CATEGORIES = ["Human", "Ant", "Octopus", "Teddy", "Hand", "Armadillo", "Vase", "Fourleg"]
+# Must match src/junction/improved.rs.
+THRESHOLD = 0.4
+DUPLICATE = 1.5
+TREES = dict(n_estimators=100, max_depth=3, learning_rate=0.05, subsample=0.8, min_samples_leaf=20, random_state=0)
+
+
+def load(path: Path) -> list[dict]:
+    models = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    for m in models:
+        for c in m["cands"]:
+            c["q"] = float(np.mean([d <= 1.0 for d in c["dr"]])) if c["dr"] else 0.0
+            c["center"] = np.asarray(c["center"])
+    return models
+
+
+def joint_bend(c: dict) -> bool:
+    """The rigger's bend rule of `cut_score` (mirrors the Rust)."""
+    if c["kind"] != "Bend" or c["wide_angle"] >= 1.25 * c["strength"]:
+        return False
+    tube = all(0.8 <= r < 1.25 for r in c["sections"])
+    return c["strength"] >= 0.6 or (tube and c["strength"] >= 0.5)
+
+
+def select(m: dict, scores: np.ndarray) -> list[int]:
+    kept: list[int] = []
+    for i in np.argsort(-scores, kind="stable"):
+        if scores[i] < THRESHOLD:
+            break
+        c = m["cands"][i]
+        if any(
+            np.linalg.norm(c["center"] - m["cands"][j]["center"]) < DUPLICATE * max(c["r"], m["cands"][j]["r"])
+            for j in kept
+        ):
+            continue
+        kept.append(int(i))
+    return kept
+
+
+def approx_f1(models: list[dict], score) -> dict[str, float]:
+    acc: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0, 0.0])
+    for m in models:
+        s = np.array([max(score(c), 0.6 if joint_bend(c) else 0.0) for c in m["cands"]])
+        chosen = [m["cands"][i] for i in select(m, s)] if len(s) else []
+        matched = [len({c["best"][k] for c in chosen if c["dr"][k] <= 1.0}) for k in range(len(m["cuts"]))]
+        a = acc[m["cat"]]
+        a[0] += float(np.mean(matched)) if matched else 0.0
+        a[1] += float(np.mean(m["cuts"])) if m["cuts"] else 0.0
+        a[2] += len(chosen)
+    out = {}
+    total = [0.0, 0.0, 0.0]
+    for cat, a in acc.items():
+        out[cat] = f1(*a)
+        total = [t + x for t, x in zip(total, a)]
+    out["all"] = f1(*total)
+    return out
+
+
+def f1(matched: float, cuts: float, loops: float) -> float:
+    r = matched / cuts if cuts else 0.0
+    p = matched / loops if loops else 0.0
+    return 2 * r * p / (r + p) if r + p else 0.0
+
+
+def fit(models: list[dict]) -> GradientBoostingRegressor:
+    x = np.array([c["x"] for m in models for c in m["cands"]], dtype=np.float32)
+    y = np.array([c["q"] for m in models for c in m["cands"]])
+    return GradientBoostingRegressor(**TREES).fit(x, y)
+
+
+def scorer(model: GradientBoostingRegressor, models: list[dict]):
+    cache = {}
+    for m in models:
+        if m["cands"]:
+            pred = model.predict(np.array([c["x"] for c in m["cands"]], dtype=np.float32))
+            for c, p in zip(m["cands"], pred):
+                cache[id(c)] = float(p)
+    return lambda c: cache[id(c)]
+
+
+def row(name: str, scores: dict[str, float]) -> str:
+    cells = " | ".join(f"{100 * scores.get(c, 0.0):.1f}" for c in CATEGORIES + ["all"])
+    return f"| {name} | {cells} |"
+
+
+def rust(model: GradientBoostingRegressor, source: Path) -> str:
+    nodes: list[str] = []
+    roots: list[int] = []
+    lr = model.learning_rate
+    for est in model.estimators_[:, 0]:
+        t = est.tree_
+        base = len(nodes)
+        roots.append(base)
+        for i in range(t.node_count):
+            if t.children_left[i] < 0:
+                nodes.append(f"    ({-1}, 0.0, 0, 0, {lr * t.value[i][0][0]:.7e}),")
+            else:
+                nodes.append(
+                    f"    ({t.feature[i]}, {np.float32(t.threshold[i])}, {base + t.children_left[i]}, "
+                    f"{base + t.children_right[i]}, 0.0),"
+                )
+    init = float(model.init_.constant_[0][0])
+    return "\n".join(
+        [
+            "//! The cut classifier of the junctura method: gradient-boosted regression trees over",
+            "//! [`super::improved::cut_features`], predicting the fraction of people who cut there.",
+            f"//! Generated by `scripts/fit_cut_model.py` from `{source.name}` (`make fit-cuts`): do not edit.",
+            '#![allow(clippy::excessive_precision, reason = "generated: the thresholds exactly as fitted")]',
+            "",
+            "/// The prediction before the first tree (the mean label).",
+            f"pub(super) const BASE: f32 = {init:.7e};",
+            "",
+            "/// Nodes of every tree: (feature, threshold, left, right, leaf value). A feature of −1 marks a",
+            "/// leaf; elsewhere a sample goes left when its feature is at most the threshold. Leaf values",
+            "/// include the learning rate.",
+            "#[rustfmt::skip]",
+            "pub(super) const NODES: &[(i8, f32, u16, u16, f32)] = &[",
+            *nodes,
+            "];",
+            "",
+            "/// The root of each tree in [`NODES`].",
+            "#[rustfmt::skip]",
+            f"pub(super) const ROOTS: &[u16] = &[{', '.join(map(str, roots))}];",
+            "",
+        ]
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("candidates", type=Path)
+    ap.add_argument("--out", type=Path, help="write the Rust model here")
+    args = ap.parse_args()
+    models = load(args.candidates)
+    n = sum(len(m["cands"]) for m in models)
+    print(f"{len(models)} models, {n} candidates")
+    print("| run | " + " | ".join(CATEGORIES) + " | all |")
+    print("|---|" + "---|" * (len(CATEGORIES) + 1))
+    oracle = approx_f1(models, lambda c: 1.0 if c["q"] >= 0.5 else 0.0)
+    print(row("oracle (keep q >= 0.5)", oracle))
+    model = fit(models)
+    print(row("fitted on all", approx_f1(models, scorer(model, models))))
+    # Each category scored by a model fitted on the others.
+    held: dict[int, float] = {}
+    for cat in CATEGORIES:
+        train = [m for m in models if m["cat"] != cat]
+        test = [m for m in models if m["cat"] == cat]
+        if train and test:
+            s = scorer(fit(train), test)
+            held.update({id(c): s(c) for m in test for c in m["cands"]})
+    print(row("each category held out", approx_f1(models, lambda c: held[id(c)])))
+    if args.out:
+        args.out.write_text(rust(model, args.candidates))
+        print(f"wrote {args.out} ({len(model.estimators_)} trees)")
+
+
+if __name__ == "__main__":
+    main()
