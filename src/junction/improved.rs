@@ -128,6 +128,9 @@ struct FaceGrid {
     /// The largest distance from a face's centroid to its corners.
     bound: f32,
     cells: std::collections::HashMap<(i32, i32, i32), Vec<u32>>,
+    /// The occupied cells' index range.
+    lo: [i32; 3],
+    hi: [i32; 3],
 }
 
 impl FaceGrid {
@@ -142,19 +145,40 @@ impl FaceGrid {
             let k = ((g.x / cell).floor() as i32, (g.y / cell).floor() as i32, (g.z / cell).floor() as i32);
             cells.entry(k).or_default().push(fi as u32);
         }
-        FaceGrid { cell, bound, cells }
+        let mut lo = [i32::MAX; 3];
+        let mut hi = [i32::MIN; 3];
+        for &(x, y, z) in cells.keys() {
+            for (k, c) in [x, y, z].into_iter().enumerate() {
+                lo[k] = lo[k].min(c);
+                hi[k] = hi[k].max(c);
+            }
+        }
+        FaceGrid { cell, bound, cells, lo, hi }
     }
 
     /// Every face whose centroid lies in a grid cell that meets the ball of radius
     /// `radius + bound` about `p`: a superset of the faces within `radius` of `p`.
     fn near(&self, p: Vec3, radius: f32) -> Vec<u32> {
         let r = radius + self.bound;
-        let lo = ((p - r) / self.cell).floor();
-        let hi = ((p + r) / self.cell).floor();
+        let index = |v: f32, k: usize| {
+            ((v / self.cell).floor().clamp(i32::MIN as f32, i32::MAX as f32) as i32).clamp(self.lo[k], self.hi[k])
+        };
+        let lo = [index(p.x - r, 0), index(p.y - r, 1), index(p.z - r, 2)];
+        let hi = [index(p.x + r, 0), index(p.y + r, 1), index(p.z + r, 2)];
+        let volume: i64 = (0..3).map(|k| i64::from(hi[k] - lo[k]) + 1).product();
         let mut out = Vec::new();
-        for x in lo.x as i32..=hi.x as i32 {
-            for y in lo.y as i32..=hi.y as i32 {
-                for z in lo.z as i32..=hi.z as i32 {
+        if volume > self.cells.len() as i64 {
+            // A query wider than the mesh: visit the occupied cells instead.
+            for (&(x, y, z), list) in &self.cells {
+                if (lo[0]..=hi[0]).contains(&x) && (lo[1]..=hi[1]).contains(&y) && (lo[2]..=hi[2]).contains(&z) {
+                    out.extend_from_slice(list);
+                }
+            }
+            return out;
+        }
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
                     if let Some(list) = self.cells.get(&(x, y, z)) {
                         out.extend_from_slice(list);
                     }
