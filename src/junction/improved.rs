@@ -1,23 +1,32 @@
-//! junctura's junction extraction (the default method).
+//! junctura's junction extraction (the default method): propose many candidate cuts, measure
+//! each, keep the ones a classifier says people make.
 //!
 //! Built from what the paper's steps get wrong on real meshes (see `docs/quality-log.md`):
 //! 1. **Descriptor** ([`junctura_descriptor`]): [JASD] Eq. (2) applied to log f after
 //!    [`SMOOTH_PASSES`] averaging passes on the mesh graph, so the variation is scale-free
 //!    and ray noise (2–3 % of f) is averaged away.
-//! 2. **Seeds** at descriptor peaks: vertices above the `max(threshold_quantile, 0.95)`
-//!    quantile, by decreasing descriptor, with non-maximum suppression within 2 shape radii.
-//! 3. **Limb axis** per seed: in the seed's neighbourhood (edge-path radius 3 f), the *thin
-//!    side* (f below the neighbourhood median) gives a medial point (mean reference point)
-//!    and the limb axis (least-variance direction of its normals, which are orthogonal to a
-//!    tube's axis), oriented from the thick side to the thin side.
-//! 4. **Cut**: cross-sections orthogonal to the axis at offsets along it; the cut is the
-//!    first body-to-limb transition from the thick side (a section that is not a ring within
-//!    2 limb radii counts as body) followed by [`STABLE_RUN`] rings, else where the perimeter
-//!    drops most.
-//! 5. **Skeleton cuts** ([`super::skeleton`]): necks (perimeter minima) and bends of a
-//!    level-set skeleton of the geodesic distance from an extremity, cut orthogonally to the
-//!    skeleton, for the joints where the radius barely changes (elbows, knees, wrists).
-//! 6. Near-duplicate loops (centres within a loop radius; 1.5 for skeleton cuts) are dropped.
+//! 2. **Peak candidates**: seeds at the descriptor peaks above the
+//!    `max(threshold_quantile, 0.7)` quantile (non-maximum suppression within one shape
+//!    radius). Per seed, the *thin side* of its neighbourhood (f below the neighbourhood
+//!    median) gives a medial point and the limb axis (least-variance direction of its
+//!    normals, which are orthogonal to a tube's axis); cross-sections orthogonal to the axis
+//!    are scanned and the cut is the first body-to-limb transition from the thick side
+//!    followed by [`STABLE_RUN`] rings (a section that is not a ring within 2 limb radii
+//!    counts as body), else where the perimeter drops most.
+//! 3. **Skeleton candidates** ([`super::skeleton`]): branch starts, necks (perimeter minima)
+//!    and bends of a level-set skeleton of the geodesic distance from an extremity, cut
+//!    orthogonally to the skeleton: the joints where the radius barely changes (elbows,
+//!    knees, wrists).
+//! 4. **Features** per candidate ([`cut_features`]): its size against the median shape radius
+//!    and the bounding box, the perimeters of the sections one and two loop radii to either
+//!    side, the curvature and descriptor along it, the area of the part it cuts off and
+//!    whether it separates the mesh, and its source.
+//! 5. **Selection**: gradient-boosted trees ([`super::cut_model`], fitted once on the PSB
+//!    development split with `make fit-cuts`, one model for every category) predict the
+//!    fraction of people who cut there; candidates above [`CUT_THRESHOLD`] are kept by
+//!    decreasing prediction, dropping those whose centre is within [`CUT_DUPLICATE`] loop
+//!    radii of a kept one. Localised skeleton bends are kept as joints (a rigger's elbow)
+//!    whatever the prediction.
 
 use super::graph::{dijkstra, quantile};
 use super::skeleton::{self, SkeletonParams};
