@@ -7,8 +7,10 @@
 //!   above a quantile; clusters (connected parts, split where their reference points form
 //!   separate modes, or K-means++ [Arthur07] with a given K); refinement around the densest
 //!   reference point; a robust-PCA plane through the region cut with the mesh.
-//! - [`Method::Junctura`], the default ([`improved`]): seeds at descriptor peaks, a limb axis
-//!   from the thin side, and a cut orthogonal to it where the cross-section's perimeter drops.
+//! - [`Method::Junctura`], the default ([`improved`]): candidate cuts from descriptor peaks
+//!   (a limb axis from the thin side, a cut orthogonal to it where the cross-section's
+//!   perimeter drops) and from a level-set skeleton (branches, necks, bends), measured and
+//!   kept by a classifier of the cuts people make.
 //!
 //! Extraction runs from values already computed ([`extract_junctions`]), so changing the
 //! threshold never casts rays again.
@@ -36,7 +38,7 @@ use std::str::FromStr;
 /// Which extraction to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
-    /// junctura's method (the default): peaks, limb axes, perimeter-drop cuts.
+    /// junctura's method (the default): candidate cuts kept by a classifier.
     #[default]
     Junctura,
     /// The paper's steps as written.
