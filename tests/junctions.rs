@@ -127,20 +127,19 @@ fn humanoid_limbs_are_found_at_their_attachments() {
     }
 }
 
-/// Re-posing (limbs rotated about their roots) keeps one junction per arm and leg at its
-/// attachment. The head on its short, wide neck is found in some poses only (a known miss,
-/// see docs/quality-log.md), so at most one junction beyond the four limbs is allowed.
+/// Re-posing (limbs rotated about their roots) keeps one junction per limb, the head's
+/// included, at its attachment, and no other junction.
 #[test]
 fn reposed_figure_gives_the_same_junctions() {
     for pose in [0.0, 0.25, 0.5] {
         let fig = Figure::humanoid(pose, 0.0);
         let (_, j) = run(&fig, 0.04, ExtractParams::default());
         let what = format!("pose {pose}");
-        let mut hit = match_attachments(&j, &fig.attachments()[1..], 1.0, &what);
+        let mut hit = match_attachments(&j, &fig.attachments(), 1.0, &what);
         hit.sort_unstable();
         hit.dedup();
-        assert_eq!(hit.len(), 4, "{what}: limbs share junctions");
-        assert!(j.len() <= 5, "{what}: {} junctions", j.len());
+        assert_eq!(hit.len(), 5, "{what}: limbs share junctions");
+        assert_eq!(j.len(), 5, "{what}: {} junctions for 5 limbs", j.len());
     }
 }
 

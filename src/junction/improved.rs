@@ -627,21 +627,20 @@ mod tests {
         e.junctions.iter().map(|j| j.center).collect()
     }
 
-    /// Every arm and leg attachment within one limb radius of a junction centre (the issue's
-    /// target is half a radius: the loops sit up to ~0.7 r down the legs), and on bent limbs
-    /// every elbow and knee within one radius (the skeleton's bends).
+    /// Every limb attachment, the head's included, within 0.6 limb radius of a junction
+    /// centre in five poses (the target is half a radius: measured 0.04–0.49, and 0.54
+    /// for one arm at pose −0.3), and on bent limbs every elbow and knee within one radius
+    /// (the skeleton's localised bends; measured 0.16–0.87).
     #[test]
     fn figure_attachments_and_bent_joints_are_found() {
-        for (pose, elbow) in [(0.3, 0.0), (0.3, 0.9)] {
+        for (pose, elbow) in [(0.3, 0.0), (0.3, 0.9), (0.0, 0.0), (0.5, 0.0), (-0.3, 0.0)] {
             let figure = Figure::humanoid(pose, elbow);
             let c = centres(&figure);
-            // Arms and legs (limb 0, the head on its short wide neck, is a known miss of both
-            // methods: its nearest junction is about 2 neck radii away).
-            for (i, a) in figure.attachments().iter().enumerate().skip(1) {
+            for (i, a) in figure.attachments().iter().enumerate() {
                 let d = nearest(&c, a.point);
                 assert!(
-                    d <= a.radius,
-                    "pose {pose} elbow {elbow}: limb {i} attachment {:?} nearest {d} > {}",
+                    d <= 0.6 * a.radius,
+                    "pose {pose} elbow {elbow}: limb {i} attachment {:?} nearest {d} > 0.6 x {}",
                     a.point,
                     a.radius
                 );
