@@ -50,6 +50,9 @@ const SCAN_STEPS: usize = 31;
 const SCAN_RADIUS: f32 = 2.0;
 /// Peaks above this descriptor quantile are candidate seeds.
 const CANDIDATE_QUANTILE: f32 = 0.7;
+/// At most this many seeds, the strongest (a clean PSB model has up to about 500; a mesh
+/// ruined by noise has thousands, each costing a scan).
+const MAX_SEEDS: usize = 800;
 /// Consecutive rings that make a body-to-limb transition stable.
 const STABLE_RUN: usize = 3;
 /// Skeleton thresholds (ring radii, radians): loose, since the classifier chooses.
@@ -429,7 +432,8 @@ pub fn candidate_cuts(
     let grid = FaceGrid::new(mesh, med.max(f32::MIN_POSITIVE));
     let total_area = areas.iter().sum::<f32>().max(f32::MIN_POSITIVE);
     let floor = quantile(descriptor, floor_quantile);
-    let seeds = ranked_peaks(mesh, &f, descriptor, floor);
+    let mut seeds = ranked_peaks(mesh, &f, descriptor, floor);
+    seeds.truncate(MAX_SEEDS);
     let (mut raw, skeleton_raw) = rayon::join(
         || {
             seeds
