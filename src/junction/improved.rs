@@ -180,12 +180,14 @@ impl FaceGrid {
         let volume: i64 = (0..3).map(|k| i64::from(hi[k] - lo[k]) + 1).product();
         let mut out = Vec::new();
         if volume > self.cells.len() as i64 {
-            // A query wider than the mesh: visit the occupied cells instead.
+            // A query wider than the mesh: visit the occupied cells instead, then sort (the
+            // map's order varies between runs, and the loops' first points follow it).
             for (&(x, y, z), list) in &self.cells {
                 if (lo[0]..=hi[0]).contains(&x) && (lo[1]..=hi[1]).contains(&y) && (lo[2]..=hi[2]).contains(&z) {
                     out.extend_from_slice(list);
                 }
             }
+            out.sort_unstable();
             return out;
         }
         for x in lo[0]..=hi[0] {
@@ -629,6 +631,25 @@ mod tests {
         let d = junctura_descriptor(&mesh, &f, 20).unwrap();
         let e = extract_junctions(&mesh, &f, &d, &ExtractParams::default()).unwrap();
         e.junctions.iter().map(|j| j.center).collect()
+    }
+
+    /// Two extractions from the same fields give the same loops, point for point (hash-map
+    /// orders vary between runs and must not reach the output).
+    #[test]
+    fn extraction_is_deterministic() {
+        let (v, t) = crate::shapes::body_with_limb(1.0, 0.3, 2.5, 180, 40);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let f = compute_shape_radius(&mesh, &SdfParams::default()).unwrap().radius_per_vertex;
+        let d = junctura_descriptor(&mesh, &f, 20).unwrap();
+        let runs: Vec<Vec<Vec<[f32; 3]>>> = (0..3)
+            .map(|_| {
+                let e = extract_junctions(&mesh, &f, &d, &ExtractParams::default()).unwrap();
+                e.junctions.into_iter().map(|j| j.loop_points).collect()
+            })
+            .collect();
+        assert!(!runs[0].is_empty());
+        assert_eq!(runs[0], runs[1]);
+        assert_eq!(runs[0], runs[2]);
     }
 
     /// Every limb attachment, the head's included, within 0.6 limb radius of a junction
