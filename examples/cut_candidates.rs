@@ -6,12 +6,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "a development tool: a panic is a failure")]
 use junctura::TriMesh;
 use junctura::eval::{ModelTruth, PointSet, Psb, resample_loop, symmetric_mean_distance};
-use junctura::junction::improved::{candidate_cuts, cut_features, junctura_descriptor};
+use junctura::junction::improved::{
+    CANDIDATE_QUANTILE, CUT_DUPLICATE, CUT_THRESHOLD, JOINT_BEND_SCORE, candidate_cuts, cut_features, is_joint_bend,
+    junctura_descriptor,
+};
 use junctura::sdf::{SdfParams, compute_shape_radius};
 use std::io::Write;
-
-/// The candidate floor of the method (`CANDIDATE_QUANTILE` in `src/junction/improved.rs`).
-const FLOOR: f32 = 0.7;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -33,7 +33,7 @@ fn main() {
             .iter()
             .map(|s| s.cuts.iter().map(|c| (PointSet::new(c.points.clone()), c.radius())).collect())
             .collect();
-        let rows: Vec<serde_json::Value> = candidate_cuts(&mesh, &f, &d, FLOOR)
+        let rows: Vec<serde_json::Value> = candidate_cuts(&mesh, &f, &d, CANDIDATE_QUANTILE)
             .iter()
             .map(|c| {
                 let loop_set = PointSet::new(resample_loop(&c.ring.points, truth.spacing()));
@@ -48,14 +48,11 @@ fn main() {
                             .unwrap_or((-1, 1e9))
                     })
                     .unzip();
-                let centre = c.ring.centroid();
                 serde_json::json!({
                     "kind": format!("{:?}", c.kind),
-                    "strength": c.strength,
-                    "wide_angle": c.wide_angle,
-                    "sections": c.section_ratio,
-                    "center": centre.to_array(),
-                    "r": c.ring.mean_radius(centre),
+                    "joint_bend": is_joint_bend(c),
+                    "center": c.center.to_array(),
+                    "r": c.radius,
                     "x": cut_features(c, diagonal),
                     "best": best,
                     "dr": dr,
@@ -63,7 +60,15 @@ fn main() {
             })
             .collect();
         let counts: Vec<usize> = cuts.iter().map(Vec::len).collect();
-        let line = serde_json::json!({"id": entry.id, "cat": entry.category, "cuts": counts, "cands": rows});
+        let line = serde_json::json!({
+            "id": entry.id,
+            "cat": entry.category,
+            "threshold": CUT_THRESHOLD,
+            "duplicate": CUT_DUPLICATE,
+            "joint_bend_score": JOINT_BEND_SCORE,
+            "cuts": counts,
+            "cands": rows,
+        });
         writeln!(file, "{line}").unwrap();
         eprintln!("{} {}: {} candidates", entry.id, entry.category, rows.len());
     }

@@ -23,9 +23,6 @@ import numpy as np
 from sklearn.ensemble import GradientBoostingRegressor
 
 CATEGORIES = ["Human", "Ant", "Octopus", "Teddy", "Hand", "Armadillo", "Vase", "Fourleg"]
-# Must match src/junction/improved.rs.
-THRESHOLD = 0.4
-DUPLICATE = 1.5
 TREES = dict(n_estimators=100, max_depth=3, learning_rate=0.05, subsample=0.8, min_samples_leaf=20, random_state=0)
 
 
@@ -38,22 +35,15 @@ def load(path: Path) -> list[dict]:
     return models
 
 
-def joint_bend(c: dict) -> bool:
-    """The rigger's bend rule of `cut_score` (mirrors the Rust)."""
-    if c["kind"] != "Bend" or c["wide_angle"] >= 1.25 * c["strength"]:
-        return False
-    tube = all(0.8 <= r < 1.25 for r in c["sections"])
-    return c["strength"] >= 0.6 or (tube and c["strength"] >= 0.5)
-
-
 def select(m: dict, scores: np.ndarray) -> list[int]:
+    """The method's selection (threshold and duplicate radius as the dump recorded them)."""
     kept: list[int] = []
     for i in np.argsort(-scores, kind="stable"):
-        if scores[i] < THRESHOLD:
+        if scores[i] < m["threshold"]:
             break
         c = m["cands"][i]
         if any(
-            np.linalg.norm(c["center"] - m["cands"][j]["center"]) < DUPLICATE * max(c["r"], m["cands"][j]["r"])
+            np.linalg.norm(c["center"] - m["cands"][j]["center"]) < m["duplicate"] * max(c["r"], m["cands"][j]["r"])
             for j in kept
         ):
             continue
@@ -64,7 +54,8 @@ def select(m: dict, scores: np.ndarray) -> list[int]:
 def approx_f1(models: list[dict], score) -> dict[str, float]:
     acc: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0, 0.0])
     for m in models:
-        s = np.array([max(score(c), 0.6 if joint_bend(c) else 0.0) for c in m["cands"]])
+        # Joint bends (`is_joint_bend`) score at least `JOINT_BEND_SCORE`, as in `cut_score`.
+        s = np.array([max(score(c), m["joint_bend_score"]) if c["joint_bend"] else score(c) for c in m["cands"]])
         chosen = [m["cands"][i] for i in select(m, s)] if len(s) else []
         matched = [len({c["best"][k] for c in chosen if c["dr"][k] <= 1.0}) for k in range(len(m["cuts"]))]
         a = acc[m["cat"]]

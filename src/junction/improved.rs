@@ -49,7 +49,8 @@ const SCAN_STEPS: usize = 31;
 /// The scanner's radius in limb radii: wider sections are body.
 const SCAN_RADIUS: f32 = 2.0;
 /// Peaks above this descriptor quantile are candidate seeds.
-const CANDIDATE_QUANTILE: f32 = 0.7;
+#[doc(hidden)]
+pub const CANDIDATE_QUANTILE: f32 = 0.7;
 /// At most this many seeds, the strongest (a clean PSB model has up to about 500; a mesh
 /// ruined by noise has thousands, each costing a scan).
 const MAX_SEEDS: usize = 800;
@@ -99,20 +100,25 @@ pub fn junctura_descriptor(mesh: &TriMesh, shape_radius: &[f32], k_neighbors: us
     Ok(junction_descriptor_with(&graph, &g))
 }
 
-/// Peak vertices above `floor` by decreasing descriptor, with non-maximum suppression
-/// (radius `SUPPRESSION` f).
-fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32) -> Vec<u32> {
+/// The grid cell of `p` for cells of side `cell`.
+fn cell_of(p: Vec3, cell: f32) -> (i32, i32, i32) {
+    let k = (p / cell).floor();
+    (k.x as i32, k.y as i32, k.z as i32)
+}
+
+/// At most `limit` peak vertices above `floor`, by decreasing descriptor, with non-maximum
+/// suppression (radius `SUPPRESSION` f).
+fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32, limit: usize) -> Vec<u32> {
     let mut order: Vec<u32> = (0..descriptor.len() as u32).filter(|&v| descriptor[v as usize] > floor).collect();
     order.sort_by(|&a, &b| descriptor[b as usize].total_cmp(&descriptor[a as usize]).then(a.cmp(&b)));
     let mut kept: Vec<u32> = Vec::new();
     let mut grid: std::collections::HashMap<(i32, i32, i32), Vec<u32>> = std::collections::HashMap::new();
     let cell = quantile(f, 0.5).max(f32::MIN_POSITIVE) * SUPPRESSION;
-    let key = |p: Vec3| ((p.x / cell).floor() as i32, (p.y / cell).floor() as i32, (p.z / cell).floor() as i32);
     for v in order {
         let p = mesh.position(v as usize);
         let r = SUPPRESSION * f[v as usize];
         let reach = (r / cell).ceil() as i32;
-        let (kx, ky, kz) = key(p);
+        let (kx, ky, kz) = cell_of(p, cell);
         let mut blocked = false;
         'search: for dx in -reach..=reach {
             for dy in -reach..=reach {
@@ -128,6 +134,9 @@ fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32) -> Ve
         }
         if !blocked {
             kept.push(v);
+            if kept.len() == limit {
+                break;
+            }
             grid.entry((kx, ky, kz)).or_default().push(v);
         }
     }
@@ -154,8 +163,7 @@ impl FaceGrid {
             let p = t.map(|i| Vec3::from(v[i as usize]));
             let g = (p[0] + p[1] + p[2]) / 3.0;
             bound = bound.max(p.iter().map(|q| q.distance(g)).fold(0.0, f32::max));
-            let k = ((g.x / cell).floor() as i32, (g.y / cell).floor() as i32, (g.z / cell).floor() as i32);
-            cells.entry(k).or_default().push(fi as u32);
+            cells.entry(cell_of(g, cell)).or_default().push(fi as u32);
         }
         let mut lo = [i32::MAX; 3];
         let mut hi = [i32::MIN; 3];
@@ -169,7 +177,8 @@ impl FaceGrid {
     }
 
     /// Every face whose centroid lies in a grid cell that meets the ball of radius
-    /// `radius + bound` about `p`: a superset of the faces within `radius` of `p`.
+    /// `radius + bound` about `p`: a superset of the faces within `radius` of `p`, in no
+    /// particular order.
     fn near(&self, p: Vec3, radius: f32) -> Vec<u32> {
         let r = radius + self.bound;
         let index = |v: f32, k: usize| {
@@ -180,14 +189,13 @@ impl FaceGrid {
         let volume: i64 = (0..3).map(|k| i64::from(hi[k] - lo[k]) + 1).product();
         let mut out = Vec::new();
         if volume > self.cells.len() as i64 {
-            // A query wider than the mesh: visit the occupied cells instead, then sort (the
-            // map's order varies between runs, and the loops' first points follow it).
+            // A query wider than the mesh: visit the occupied cells instead (in the map's
+            // order, which varies between runs: callers sort).
             for (&(x, y, z), list) in &self.cells {
                 if (lo[0]..=hi[0]).contains(&x) && (lo[1]..=hi[1]).contains(&y) && (lo[2]..=hi[2]).contains(&z) {
                     out.extend_from_slice(list);
                 }
             }
-            out.sort_unstable();
             return out;
         }
         for x in lo[0]..=hi[0] {
@@ -202,7 +210,8 @@ impl FaceGrid {
         out
     }
 
-    /// An axis scanner over the faces near its cylinder.
+    /// An axis scanner over the faces near its cylinder ([`AxisScanner::from_faces`] sorts
+    /// them, so the loops do not depend on the order [`FaceGrid::near`] found them in).
     fn scanner<'m>(
         &self,
         mesh: &'m TriMesh,
@@ -212,7 +221,7 @@ impl FaceGrid {
         half_length: f32,
     ) -> Option<AxisScanner<'m>> {
         let faces = self.near(center, radius.hypot(half_length));
-        AxisScanner::from_unique_faces(mesh, &faces, center, axis, radius, half_length).ok()
+        AxisScanner::from_faces(mesh, &faces, center, axis, radius, half_length).ok()
     }
 }
 
@@ -309,6 +318,9 @@ pub enum CandidateKind {
 pub struct CandidateCut {
     pub kind: CandidateKind,
     pub ring: crate::loops::Polyline,
+    /// The loop's centroid and its mean distance from it.
+    pub center: Vec3,
+    pub radius: f32,
     pub toward_thin: Vec3,
     /// Descriptor at the seed (peaks) or the skeleton strength.
     pub strength: f32,
@@ -322,8 +334,6 @@ pub struct CandidateCut {
     pub curvature: f32,
     /// Mean descriptor over the loop.
     pub descriptor: f32,
-    /// Bends on the same skeleton chain (bends only).
-    pub chain_bends: u32,
     /// Area of the smaller side of the loop over the mesh's area (0.5 when it does not
     /// separate the mesh).
     pub part_area: f32,
@@ -434,8 +444,7 @@ pub fn candidate_cuts(
     let grid = FaceGrid::new(mesh, med.max(f32::MIN_POSITIVE));
     let total_area = areas.iter().sum::<f32>().max(f32::MIN_POSITIVE);
     let floor = quantile(descriptor, floor_quantile);
-    let mut seeds = ranked_peaks(mesh, &f, descriptor, floor);
-    seeds.truncate(MAX_SEEDS);
+    let seeds = ranked_peaks(mesh, &f, descriptor, floor, MAX_SEEDS);
     let (mut raw, skeleton_raw) = rayon::join(
         || {
             seeds
@@ -443,7 +452,7 @@ pub fn candidate_cuts(
                 .map_init(Vec::new, |scratch, &seed| {
                     let (medial, axis, limb) = limb_frame(mesh, &f, seed, scratch)?;
                     let ring = cut_at(mesh, &grid, medial, axis, limb)?;
-                    Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize], 0, 0.0))
+                    Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize], 0.0))
                 })
                 .flatten()
                 .collect::<Vec<_>>()
@@ -458,14 +467,14 @@ pub fn candidate_cuts(
                         skeleton::Kind::Neck => CandidateKind::Neck,
                         skeleton::Kind::Bend => CandidateKind::Bend,
                     };
-                    Some((kind, skeleton_cut(mesh, &grid, &c)?, c.axis, c.strength, c.chain_bends, c.wide_angle))
+                    Some((kind, skeleton_cut(mesh, &grid, &c)?, c.axis, c.strength, c.wide_angle))
                 })
                 .collect::<Vec<_>>()
         },
     );
     raw.extend(skeleton_raw);
     raw.into_par_iter()
-        .map(|(kind, ring, hint, strength, chain_bends, wide_angle)| {
+        .map(|(kind, ring, hint, strength, wide_angle)| {
             let c = ring.centroid();
             let r = ring.mean_radius(c);
             let mut n = ring.plane_normal();
@@ -487,13 +496,14 @@ pub fn candidate_cuts(
             CandidateCut {
                 kind,
                 ring,
+                center: c,
+                radius: r,
                 toward_thin: n,
                 strength,
                 radius_rel: r / med,
                 section_ratio,
                 curvature,
                 descriptor,
-                chain_bends,
                 wide_angle,
                 part_area,
                 separates,
@@ -503,19 +513,23 @@ pub fn candidate_cuts(
 }
 
 /// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
-/// says: a rigger wants the elbow of a bent arm (on PSB this costs 0.1 point of F1).
+/// says: a rigger wants the elbow of a bent arm (its cost on PSB: `docs/quality-log.md`).
 const JOINT_BEND: f32 = 0.6;
 /// A joint bend is localised: its angle over twice the window is below this multiple of its
 /// angle (a uniformly curved tube, such as a tentacle or a vase handle, gives about 2).
 const LOCALISED: f32 = 1.25;
 /// The same on a uniform tube (every section ratio within [0.8, 1.25]).
 const TUBE_BEND: f32 = 0.5;
-/// The score given to such bends (above [`CUT_THRESHOLD`]).
-const JOINT_BEND_SCORE: f32 = 0.6;
+/// The score given to such bends (above [`CUT_THRESHOLD`]). A fitted prediction above it
+/// is kept.
+#[doc(hidden)]
+pub const JOINT_BEND_SCORE: f32 = 0.6;
 /// Candidates scoring below this are dropped.
-const CUT_THRESHOLD: f32 = 0.4;
+#[doc(hidden)]
+pub const CUT_THRESHOLD: f32 = 0.4;
 /// Kept cuts suppress candidates whose centre is within this many loop radii.
-const CUT_DUPLICATE: f32 = 1.5;
+#[doc(hidden)]
+pub const CUT_DUPLICATE: f32 = 1.5;
 
 /// Length of [`cut_features`].
 pub const FEATURES: usize = 22;
@@ -528,14 +542,13 @@ pub fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; FEATURES] {
     let body = s[0].max(s[1]);
     let limb = s[2].min(s[3]);
     let k = |kind| if c.kind == kind { 1.0 } else { 0.0 };
-    let r = c.ring.mean_radius(c.ring.centroid());
     [
         1.0,
         k(CandidateKind::Neck),
         k(CandidateKind::Bend),
         k(CandidateKind::Branch),
         c.radius_rel.max(f32::MIN_POSITIVE).ln(),
-        (r / diagonal).max(f32::MIN_POSITIVE).ln(),
+        (c.radius / diagonal).max(f32::MIN_POSITIVE).ln(),
         s[0] / 3.0,
         s[1] / 3.0,
         s[2] / 3.0,
@@ -570,13 +583,16 @@ pub fn cut_score(c: &CandidateCut, diagonal: f32) -> f32 {
             i = if x[feature as usize] <= threshold { left } else { right } as usize;
         }
     });
+    if is_joint_bend(c) { p.max(JOINT_BEND_SCORE) } else { p }
+}
+
+/// A skeleton bend kept as a joint whatever the classifier says: localised, and at least
+/// [`JOINT_BEND`] sharp ([`TUBE_BEND`] on a uniform tube).
+#[doc(hidden)]
+pub fn is_joint_bend(c: &CandidateCut) -> bool {
     let tube = c.section_ratio.iter().all(|r| (0.8..1.25).contains(r));
     let localised = c.wide_angle < LOCALISED * c.strength;
-    if c.kind == CandidateKind::Bend && localised && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND)) {
-        p.max(JOINT_BEND_SCORE)
-    } else {
-        p
-    }
+    c.kind == CandidateKind::Bend && localised && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND))
 }
 
 /// See the module docs.
@@ -588,24 +604,20 @@ pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], 
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
     let total = scored.len();
     let mut cuts: Vec<Cut> = Vec::new();
+    // Centre and radius of each kept cut.
+    let mut kept: Vec<(Vec3, f32)> = Vec::new();
     let mut duplicates = 0usize;
     for (score, c) in scored {
         match params.junction_count {
             Some(k) if cuts.len() >= k => break,
-            None if score < std::env::var("JT_T").ok().and_then(|v| v.parse().ok()).unwrap_or(CUT_THRESHOLD) => break,
+            None if score < CUT_THRESHOLD => break,
             _ => {}
         }
-        let cc = c.ring.centroid();
-        let r = c.ring.mean_radius(cc);
-        if cuts.iter().any(|k| {
-            let kc = k.ring.centroid();
-            kc.distance(cc)
-                < std::env::var("JT_D").ok().and_then(|v| v.parse().ok()).unwrap_or(CUT_DUPLICATE)
-                    * r.max(k.ring.mean_radius(kc))
-        }) {
+        if kept.iter().any(|&(kc, kr): &(Vec3, f32)| kc.distance(c.center) < CUT_DUPLICATE * c.radius.max(kr)) {
             duplicates += 1;
             continue;
         }
+        kept.push((c.center, c.radius));
         cuts.push(Cut { ring: c.ring, region: Vec::new(), toward_thin: c.toward_thin, score });
     }
     Found { cuts, counters: vec![("candidates", total as f64), ("duplicate_cuts", duplicates as f64)] }
@@ -653,32 +665,25 @@ mod tests {
     }
 
     /// Every limb attachment, the head's included, within 0.6 limb radius of a junction
-    /// centre in five poses (the target is half a radius: measured 0.04–0.49, and 0.54
-    /// for one arm at pose −0.3), and on bent limbs every elbow and knee within one radius
-    /// (the skeleton's localised bends; measured 0.16–0.87).
+    /// centre in five poses (the target is half a radius), and on bent limbs every
+    /// elbow and knee within one radius (the skeleton's localised bends). The measured
+    /// distances are printed (`cargo test --release --lib figure_attachments -- --nocapture`).
     #[test]
     fn figure_attachments_and_bent_joints_are_found() {
         for (pose, elbow) in [(0.3, 0.0), (0.3, 0.9), (0.0, 0.0), (0.5, 0.0), (-0.3, 0.0)] {
             let figure = Figure::humanoid(pose, elbow);
             let c = centres(&figure);
-            for (i, a) in figure.attachments().iter().enumerate() {
-                let d = nearest(&c, a.point);
-                assert!(
-                    d <= 0.6 * a.radius,
-                    "pose {pose} elbow {elbow}: limb {i} attachment {:?} nearest {d} > 0.6 x {}",
-                    a.point,
-                    a.radius
-                );
+            let attach: Vec<f32> = figure.attachments().iter().map(|a| nearest(&c, a.point) / a.radius).collect();
+            println!("pose {pose} bend {elbow}: attachments at {attach:.2?} limb radii");
+            for (i, (d, a)) in attach.iter().zip(figure.attachments()).enumerate() {
+                assert!(*d <= 0.6, "pose {pose} elbow {elbow}: limb {i} attachment {:?} at {d} radii", a.point);
             }
             if elbow > 0.0 {
-                for (i, l) in figure.limbs.iter().enumerate().skip(1) {
-                    let d = nearest(&c, l.joints[1]);
-                    assert!(
-                        d <= l.radius,
-                        "elbow {elbow}: limb {i} joint {:?} nearest {d} > {}",
-                        l.joints[1],
-                        l.radius
-                    );
+                let joints: Vec<f32> =
+                    figure.limbs.iter().skip(1).map(|l| nearest(&c, l.joints[1]) / l.radius).collect();
+                println!("pose {pose} bend {elbow}: elbows and knees at {joints:.2?} limb radii");
+                for (i, d) in joints.iter().enumerate() {
+                    assert!(*d <= 1.0, "elbow {elbow}: limb {} joint at {d} radii", i + 1);
                 }
             }
         }

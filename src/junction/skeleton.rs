@@ -49,10 +49,9 @@ pub(crate) struct Candidate {
     pub radius: f32,
     /// Strength for ranking (larger first): relative depth, angle, or branch length.
     pub strength: f32,
-    /// Bends on the candidate's chain (bends only; 0 otherwise).
-    pub chain_bends: u32,
-    /// The bend angle over twice the window (bends only): about the same as `strength` for a
-    /// localised bend (an elbow), about twice it along a uniformly curved tube.
+    /// The bend angle over twice the window (bends only, 0 otherwise): about the same as
+    /// `strength` for a localised bend (an elbow), about twice it along a uniformly curved
+    /// tube.
     pub wide_angle: f32,
 }
 
@@ -284,28 +283,29 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind
         let dir_at = |a: usize, b: usize| (nodes[chain[b]].center - nodes[chain[a]].center).normalize_or_zero();
         // Window in nodes covering about `w` ring radii.
         let window = |i: usize, w: f32| ((w * ring_r(chain[i]) / step).ceil() as usize).max(1);
+        // Angle at node i between the chain directions from `lo` and to `hi`.
+        let angle = |lo: usize, i: usize, hi: usize| {
+            let (d1, d2) = (dir_at(lo, i), dir_at(i, hi));
+            (d1 != Vec3::ZERO && d2 != Vec3::ZERO).then(|| d1.dot(d2).clamp(-1.0, 1.0).acos())
+        };
+        let at = |i: usize, axis: Vec3, strength: f32, wide_angle: f32| Candidate {
+            center: nodes[chain[i]].center,
+            axis,
+            radius: ring_r(chain[i]),
+            strength,
+            wide_angle,
+        };
         if branch && params.branches {
             let r = ring_r(s);
             let extent = depth[s] as f32 * step;
             if extent >= params.min_branch_length * r {
-                let off = ((params.branch_offset * r / step).round() as usize).min(chain.len() - 1);
-                let i = off;
+                let i = ((params.branch_offset * r / step).round() as usize).min(chain.len() - 1);
                 let w = window(i, 1.0);
                 let a = i.saturating_sub(w);
                 let b = (i + w).min(chain.len() - 1);
                 let axis = if b > a { dir_at(a, b) } else { Vec3::ZERO };
                 if axis != Vec3::ZERO {
-                    out.push((
-                        Kind::Branch,
-                        Candidate {
-                            center: nodes[chain[i]].center,
-                            axis,
-                            radius: ring_r(chain[i]),
-                            strength: extent / r,
-                            chain_bends: 0,
-                            wide_angle: 0.0,
-                        },
-                    ));
+                    out.push((Kind::Branch, at(i, axis, extent / r, 0.0)));
                 }
             }
         }
@@ -326,66 +326,27 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind
             if depth_rel >= params.neck_depth {
                 let axis = dir_at(i - w, i + w);
                 if axis != Vec3::ZERO {
-                    out.push((
-                        Kind::Neck,
-                        Candidate {
-                            center: nodes[chain[i]].center,
-                            axis,
-                            radius: ring_r(chain[i]),
-                            strength: depth_rel,
-                            chain_bends: 0,
-                            wide_angle: 0.0,
-                        },
-                    ));
+                    out.push((Kind::Neck, at(i, axis, depth_rel, 0.0)));
                 }
             }
         }
         // Bends: angle between the directions over a window before and after.
-        let mut angles = vec![0.0f32; chain.len()];
-        for (i, angle) in angles.iter_mut().enumerate() {
-            let w = window(i, params.bend_window);
-            if i < w || i + w >= chain.len() {
-                continue;
-            }
-            let d1 = dir_at(i - w, i);
-            let d2 = dir_at(i, i + w);
-            if d1 != Vec3::ZERO && d2 != Vec3::ZERO {
-                *angle = d1.dot(d2).clamp(-1.0, 1.0).acos();
-            }
-        }
-        let first_bend = out.len();
+        let angles: Vec<f32> = (0..chain.len())
+            .map(|i| {
+                let w = window(i, params.bend_window);
+                if i < w || i + w >= chain.len() { 0.0 } else { angle(i - w, i, i + w).unwrap_or(0.0) }
+            })
+            .collect();
         for i in 1..chain.len().saturating_sub(1) {
             let a = angles[i];
             if a >= params.bend_angle && a >= angles[i - 1] && a > angles[i + 1] {
                 let w = window(i, params.bend_window);
                 let axis = (dir_at(i - w, i) + dir_at(i, i + w)).normalize_or_zero();
                 if axis != Vec3::ZERO {
-                    out.push((
-                        Kind::Bend,
-                        Candidate {
-                            center: nodes[chain[i]].center,
-                            axis,
-                            radius: ring_r(chain[i]),
-                            strength: a,
-                            chain_bends: 0,
-                            wide_angle: {
-                                let w2 = 2 * w;
-                                let (lo, hi) = (i.saturating_sub(w2), (i + w2).min(chain.len() - 1));
-                                let (d1, d2) = (dir_at(lo, i), dir_at(i, hi));
-                                if d1 != Vec3::ZERO && d2 != Vec3::ZERO {
-                                    d1.dot(d2).clamp(-1.0, 1.0).acos()
-                                } else {
-                                    a
-                                }
-                            },
-                        },
-                    ));
+                    let wide = angle(i.saturating_sub(2 * w), i, (i + 2 * w).min(chain.len() - 1)).unwrap_or(a);
+                    out.push((Kind::Bend, at(i, axis, a, wide)));
                 }
             }
-        }
-        let bends = (out.len() - first_bend) as u32;
-        for (_, c) in &mut out[first_bend..] {
-            c.chain_bends = bends;
         }
     }
     out

@@ -96,25 +96,12 @@ impl<'m> AxisScanner<'m> {
         radius: f32,
         half_length: f32,
     ) -> Result<Self> {
-        Self::build(mesh, Some((faces, false)), center, axis, radius, half_length)
-    }
-
-    /// [`AxisScanner::from_faces`] for a list already free of repeats and checked to be in
-    /// range (no sort, no dedup).
-    pub(crate) fn from_unique_faces(
-        mesh: &'m TriMesh,
-        faces: &[u32],
-        center: Vec3,
-        axis: Vec3,
-        radius: f32,
-        half_length: f32,
-    ) -> Result<Self> {
-        Self::build(mesh, Some((faces, true)), center, axis, radius, half_length)
+        Self::build(mesh, Some(faces), center, axis, radius, half_length)
     }
 
     fn build(
         mesh: &'m TriMesh,
-        subset: Option<(&[u32], bool)>,
+        subset: Option<&[u32]>,
         center: Vec3,
         axis: Vec3,
         radius: f32,
@@ -155,8 +142,7 @@ impl<'m> AxisScanner<'m> {
         };
         let mut faces: Vec<ScanFace> = match subset {
             None => triangles.iter().filter_map(keep).collect(),
-            Some((list, true)) => list.iter().filter_map(|&f| keep(&triangles[f as usize])).collect(),
-            Some((list, false)) => {
+            Some(list) => {
                 if let Some(&f) = list.iter().find(|&&f| f as usize >= triangles.len()) {
                     return Err(JuncturaError::invalid(
                         "faces",
