@@ -151,6 +151,7 @@ def analyze(
     junction_count: int | None = None,
     descriptor: Literal["junction", "shape_radius", "mean_curvature", "saliency", "random"] = "junction",
     method: Literal["junctura", "paper"] = "junctura",
+    denoise: bool = True,
     progress: Callable[[float, str], object] | None = None,
     cancel: CancelToken | None = None,
 ) -> Analysis:
@@ -162,6 +163,11 @@ def analyze(
         descriptor: the field to extract from: the junction descriptor, or a baseline
             ("shape_radius", "mean_curvature" (|H|), "saliency") or a seeded "random" control.
         method: "junctura" (the default) or "paper" (the paper's steps as written).
+        denoise: with method "junctura", smooth a rough (noisy, scanned) mesh first: Taubin
+            passes, only when the median dihedral roughness is above 0.03 (clean meshes are
+            analysed as they are). diagnostics["denoise_passes"] says how many ran (the
+            shape radius and the loops are then those of the smoothed surface), and
+            diagnostics["roughness"] the input's roughness. False never smooths.
         progress: called as progress(fraction, stage) from the calling thread while it runs.
         cancel: a CancelToken; cancel() from another thread stops the run with JuncturaError.
     Raises:

@@ -109,7 +109,11 @@ def write_outputs(context, ob, arrays, outputs, params, fields=True):
 
 def _summary(ob, outputs):
     n = len(outputs.loops)
-    return f'found {n} junction{"s" if n != 1 else ""} on "{ob.name}"'
+    text = f'found {n} junction{"s" if n != 1 else ""} on "{ob.name}"'
+    passes = int(outputs.diagnostics.get("denoise_passes", 0))
+    if passes:
+        text += f" (the mesh was rough: analysed after {passes} smoothing passes, the object is unchanged)"
+    return text
 
 
 class MESH_OT_junctura_analyze(AnalysisProperties, bpy.types.Operator):

@@ -22,6 +22,8 @@ ROWS = [
     ("junctura, noise 1%", ["--method", "junctura", "--noise", "0.01"]),
     ("junctura, noise 5%", ["--method", "junctura", "--noise", "0.05"]),
     ("junctura, noise 10%", ["--method", "junctura", "--noise", "0.10"]),
+    ("junctura, noise 1%, not smoothed", ["--method", "junctura", "--noise", "0.01", "--no-denoise"]),
+    ("junctura, noise 5%, not smoothed", ["--method", "junctura", "--noise", "0.05", "--no-denoise"]),
     ("paper method (literal)", ["--method", "paper"]),
     ("paper method, noise 5%", ["--method", "paper", "--noise", "0.05"]),
     ("shape radius alone (junctura extraction)", ["--method", "junctura", "--descriptor", "shape_radius"]),

@@ -75,6 +75,20 @@ pub struct AnalyzeParams {
     pub descriptor: DescriptorKind,
     /// Extraction parameters (threshold, count, method).
     pub extract: ExtractParams,
+    /// Whether `method="junctura"` smooths a rough (noisy) mesh first
+    /// ([`crate::mesh::denoise`]); the paper's method never does.
+    pub denoise: Denoise,
+}
+
+/// [`AnalyzeParams::denoise`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Denoise {
+    /// Smooth only a mesh rougher than [`crate::mesh::denoise::ROUGH`] (a clean mesh is
+    /// analysed as it is).
+    #[default]
+    Auto,
+    /// Never smooth.
+    Off,
 }
 
 impl AnalyzeParams {
@@ -99,6 +113,11 @@ pub struct Analysis {
     pub filled_vertices: usize,
     /// Rays cast and missed.
     pub rays: (u64, u64),
+    /// Taubin passes run on a rough mesh before the analysis (0: the mesh was analysed as
+    /// given), and the input's roughness ([`crate::mesh::denoise::roughness`]; NaN when it
+    /// was not measured). After smoothing, the shape radius and the loops are those of the
+    /// smoothed surface (same vertices, moved by at most a few noise amplitudes).
+    pub denoise: (usize, f32),
 }
 
 /// The seed of the `random` control.
@@ -152,6 +171,19 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
         return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
     }
     let mut timings = Vec::new();
+    let mut denoise = (0, f32::NAN);
+    let smoothed;
+    let mesh = if params.denoise == Denoise::Auto && params.extract.method == Method::Junctura {
+        checkpoint(monitor, 0.0, "denoise")?;
+        let t0 = Instant::now();
+        let d = crate::mesh::denoise::denoise(mesh, crate::mesh::denoise::MAX_PASSES)?;
+        timings.push(("denoise", t0.elapsed().as_secs_f64()));
+        denoise = (d.passes, d.roughness.0);
+        smoothed = d.mesh;
+        smoothed.as_ref().unwrap_or(mesh)
+    } else {
+        mesh
+    };
     checkpoint(monitor, 0.0, "bvh")?;
     let t0 = Instant::now();
     let ctx = SdfContext::new(mesh);
@@ -177,6 +209,7 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
         timings,
         filled_vertices: sdf.filled_vertices,
         rays: (sdf.rays_cast, sdf.rays_missed),
+        denoise,
     })
 }
 

@@ -449,7 +449,7 @@ fn extract_params(
 #[pyfunction]
 #[pyo3(signature = (vertices, triangles, *, ray_count=30, cone_angle=120.0, aggregate="median", k_neighbors=20,
                     threshold_quantile=0.5, junction_count=None, descriptor="junction", method="junctura",
-                    progress=None, cancel=None))]
+                    denoise=true, progress=None, cancel=None))]
 #[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
 fn analyze<'py>(
     py: Python<'py>,
@@ -463,6 +463,7 @@ fn analyze<'py>(
     junction_count: Option<i64>,
     descriptor: &str,
     method: &str,
+    denoise: bool,
     progress: Option<Bound<'py, PyAny>>,
     cancel: Option<PyRef<'py, PyCancelToken>>,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
@@ -475,6 +476,7 @@ fn analyze<'py>(
         k_neighbors: k,
         descriptor: descriptor.parse()?,
         extract: extract_params(threshold_quantile, junction_count, method)?,
+        denoise: if denoise { crate::analysis::Denoise::Auto } else { crate::analysis::Denoise::Off },
     };
     if let Some(cb) = &progress
         && !cb.is_callable()
@@ -498,6 +500,8 @@ fn analyze<'py>(
     info.push(("filled_vertices", a.filled_vertices as f64));
     info.push(("rays_cast", a.rays.0 as f64));
     info.push(("rays_missed", a.rays.1 as f64));
+    info.push(("denoise_passes", a.denoise.0 as f64));
+    info.push(("roughness", f64::from(a.denoise.1)));
     build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info)
 }
 

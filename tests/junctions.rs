@@ -220,3 +220,38 @@ fn bad_extraction_inputs_are_errors() {
         assert!(extract_junctions(&mesh, &vec![1.0; n], &vec![0.0; n], &bad).is_err());
     }
 }
+
+/// Normal noise (σ = 1 % of the bounding-box diagonal, about one edge): `method="junctura"`
+/// smooths the mesh first (`mesh::denoise`) and still finds the arms and legs at their
+/// attachments; the clean figure is not smoothed at all.
+#[test]
+fn a_noisy_figure_is_smoothed_and_its_limbs_found() {
+    use junctura::analysis::Denoise;
+    let fig = Figure::humanoid(0.3, 0.0);
+    let (v, t) = fig.mesh(0.04);
+    let clean = TriMesh::new(v, t.clone()).unwrap();
+    let params = AnalyzeParams::new();
+    assert_eq!(analyze(&clean, &params, &Silent).unwrap().denoise.0, 0, "the clean figure was smoothed");
+    let sigma = 0.01 * clean.bbox_diagonal();
+    let mut rng = junctura::junction::Rng::new(11);
+    let moved = (0..clean.vertex_count())
+        .map(|i| (clean.position(i) + clean.normal(i) * (sigma * rng.normal())).to_array())
+        .collect();
+    let noisy = TriMesh::new(moved, t).unwrap();
+    let a = analyze(&noisy, &params, &Silent).unwrap();
+    assert!(a.denoise.0 > 0 && a.denoise.1 > junctura::mesh::denoise::ROUGH, "not smoothed: {:?}", a.denoise);
+    let raw = analyze(&noisy, &AnalyzeParams { denoise: Denoise::Off, ..params }, &Silent).unwrap();
+    println!(
+        "noisy figure: {} junctions smoothed ({} passes, roughness {:.3}), {} not smoothed",
+        a.extraction.junctions.len(),
+        a.denoise.0,
+        a.denoise.1,
+        raw.extraction.junctions.len()
+    );
+    let limbs = &fig.attachments()[1..];
+    let mut hit = match_attachments(&a.extraction.junctions, limbs, 1.0, "noisy figure");
+    hit.sort_unstable();
+    hit.dedup();
+    assert_eq!(hit.len(), limbs.len(), "noisy figure: limbs share junctions");
+    assert!(a.extraction.junctions.len() <= 8, "noisy figure: {} junctions for 5 limbs", a.extraction.junctions.len());
+}

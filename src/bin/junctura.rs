@@ -1,7 +1,7 @@
 //! The `junctura` command line: batch analysis of mesh files and the PSB evaluation.
 
 use clap::{Parser, Subcommand};
-use junctura::analysis::{AnalyzeParams, DescriptorKind, analyze as analyze_mesh};
+use junctura::analysis::{AnalyzeParams, Denoise, DescriptorKind, analyze as analyze_mesh};
 use junctura::descriptor::junction_descriptor;
 use junctura::eval::{LoopsFile, ModelLoops, ModelTruth, Psb, Table, human_agreement, score_loops_file};
 use junctura::junction::{ExtractParams, Method};
@@ -79,6 +79,9 @@ enum Command {
         /// Candidate quantile of the descriptor.
         #[arg(long, default_value_t = 0.5)]
         threshold_quantile: f32,
+        /// Never smooth rough (noisy) meshes first (`method junctura` does by default).
+        #[arg(long)]
+        no_denoise: bool,
         #[command(flatten)]
         args: AnalysisArgs,
     },
@@ -218,6 +221,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             loops_json,
             json,
             threshold_quantile,
+            no_denoise,
             args,
         } => {
             evaluate(
@@ -230,6 +234,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
                 loops_json,
                 json,
                 threshold_quantile,
+                if no_denoise { Denoise::Off } else { Denoise::Auto },
                 &args,
             )?;
         }
@@ -271,6 +276,7 @@ fn evaluate(
     loops_json: Option<PathBuf>,
     json_out: Option<PathBuf>,
     threshold_quantile: f32,
+    denoise: Denoise,
     a: &AnalysisArgs,
 ) -> Result<(), JuncturaError> {
     let psb = Psb::open(psb_dir)?;
@@ -284,6 +290,7 @@ fn evaluate(
         k_neighbors: a.k_neighbors,
         descriptor: descriptor.parse::<DescriptorKind>()?,
         extract: ExtractParams { threshold_quantile, junction_count: None, method: method.parse::<Method>()? },
+        denoise,
     };
     if !(0.0..1.0).contains(&noise) {
         return Err(JuncturaError::invalid("noise", noise, "a fraction of the diagonal in [0, 1)"));
@@ -302,10 +309,12 @@ fn evaluate(
         let mesh = TriMesh::new(v, model.triangles.clone())?;
         let result = analyze_mesh(&mesh, &params, &Silent)?;
         let seconds = t0.elapsed().as_secs_f64();
+        let passes = result.denoise.0;
         let loops: Vec<Vec<[f32; 3]>> = result.extraction.junctions.into_iter().map(|j| j.loop_points).collect();
         let score = truth.score_loops(&loops, seconds)?;
+        let smoothed = if passes > 0 { format!("  smoothed {passes} passes") } else { String::new() };
         eprintln!(
-            "{:>4} {:<10} loops {:>2}  cuts {:>5.1}  matched {:>5.1}  {:.2}s",
+            "{:>4} {:<10} loops {:>2}  cuts {:>5.1}  matched {:>5.1}  {:.2}s{smoothed}",
             entry.id,
             entry.category,
             loops.len(),
@@ -335,6 +344,7 @@ fn evaluate(
         p.insert("aggregate".into(), json!(a.aggregate));
         p.insert("k_neighbors".into(), json!(a.k_neighbors));
         p.insert("threshold_quantile".into(), json!(threshold_quantile));
+        p.insert("denoise".into(), json!(denoise == Denoise::Auto));
         let file = LoopsFile { method: method.to_owned(), params: p, models };
         file.write(&path)?;
         println!("wrote {}", path.display());

@@ -10,6 +10,7 @@
 //! Vertex normals are area-weighted: the sum of the unnormalised cross products of the
 //! incident faces, normalised.
 
+pub mod denoise;
 mod io;
 mod topology;
 

@@ -185,3 +185,22 @@ def test_extract_errors(limb, result):
         junctura.extract_junctions(v, t, result.shape_radius, result.descriptor[:-1])
     with pytest.raises(junctura.JuncturaError, match="shape_radius"):
         junctura.extract_junctions(v, t, np.zeros(len(v)), result.descriptor)
+
+
+def test_a_noisy_mesh_is_smoothed_first_unless_asked_not_to():
+    v, t = capsule_figure()
+    clean = junctura.analyze(v, t)
+    assert clean.diagnostics["denoise_passes"] == 0
+    assert clean.diagnostics["roughness"] < 0.03
+    rng = np.random.default_rng(5)
+    # Noise of about one edge (the capsule's rings are 0.025 apart), in every direction.
+    noisy = v + rng.normal(0.0, 0.025, v.shape)
+    a = junctura.analyze(noisy, t)
+    assert a.diagnostics["denoise_passes"] > 0 and a.diagnostics["roughness"] > 0.03
+    assert "denoise" in a.diagnostics["timings"]
+    # The limb's junction is still found where it meets the body.
+    assert any(abs(j.center[2] - 0.954) < 0.3 and np.hypot(j.center[0], j.center[1]) < 0.1 for j in a.junctions)
+    off = junctura.analyze(noisy, t, denoise=False)
+    assert off.diagnostics["denoise_passes"] == 0
+    paper = junctura.analyze(noisy, t, method="paper")
+    assert paper.diagnostics["denoise_passes"] == 0  # the paper's method is kept as written

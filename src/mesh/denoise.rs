@@ -1,0 +1,212 @@
+//! Denoising before analysis: a scanned or perturbed surface has vertex normals that point
+//! every way, so the shape radius's inward rays leave through the next bump and the cross
+//! sections are jagged. [`denoise`] measures how rough a mesh is ([`roughness`]) and, only
+//! when it is rougher than a clean tessellation, runs Taubin's λ|μ smoothing (a low-pass
+//! filter that does not shrink the shape the way plain averaging does; G. Taubin, "A signal
+//! processing approach to fair surface design", SIGGRAPH 1995) until it no longer is.
+//!
+//! A clean mesh is returned untouched: every mesh of `../shared/psb` measures at most 0.018
+//! and the marching-tetrahedra figure at most 0.005, against the threshold [`ROUGH`] = 0.03;
+//! normal noise of 0.2 % of the bounding-box diagonal measures 0.03-0.17, 1 % 0.24-0.53
+//! (`docs/quality-log.md`).
+
+use super::TriMesh;
+use crate::error::Result;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Meshes rougher than this are smoothed: the median over interior edges of `1 − n_f · n_g`
+/// for the two faces f, g on the edge (0.03 is a median dihedral angle of 14°).
+pub const ROUGH: f32 = 0.03;
+/// Taubin's shrinking and inflating steps (pass band k ≈ 0.1).
+const LAMBDA: f32 = 0.5;
+const MU: f32 = -0.53;
+/// Smoothing passes between two roughness checks.
+const CHECK_EVERY: usize = 5;
+/// A rough mesh is smoothed for this many times the passes that bring it to [`ROUGH`].
+const EXTENT: usize = 5;
+/// The default cap on the passes of [`denoise`].
+pub const MAX_PASSES: usize = 500;
+
+/// The pairs of non-degenerate faces that share an edge (every pair of faces on a
+/// non-manifold edge).
+fn face_pairs(mesh: &TriMesh) -> Vec<(u32, u32)> {
+    let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(3 * mesh.face_count());
+    for (f, t) in mesh.triangles().iter().enumerate() {
+        if mesh.is_degenerate(f) {
+            continue;
+        }
+        for k in 0..3 {
+            let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+            keyed.push(((u64::from(a) << 32) | u64::from(b), f as u32));
+        }
+    }
+    keyed.par_sort_unstable();
+    let mut pairs = Vec::with_capacity(keyed.len() / 2);
+    let mut i = 0;
+    while i < keyed.len() {
+        let mut j = i + 1;
+        while j < keyed.len() && keyed[j].0 == keyed[i].0 {
+            j += 1;
+        }
+        for x in i..j {
+            for y in x + 1..j {
+                pairs.push((keyed[x].1, keyed[y].1));
+            }
+        }
+        i = j;
+    }
+    pairs
+}
+
+/// [`roughness`] of `positions` over precomputed [`face_pairs`].
+fn roughness_of(mesh: &TriMesh, positions: &[[f32; 3]], pairs: &[(u32, u32)]) -> f32 {
+    if pairs.is_empty() {
+        return 0.0;
+    }
+    let normals: Vec<Vec3> = mesh
+        .triangles()
+        .par_iter()
+        .map(|t| {
+            let p = t.map(|i| Vec3::from(positions[i as usize]));
+            (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
+        })
+        .collect();
+    let mut per: Vec<f32> =
+        pairs.par_iter().map(|&(f, g)| 1.0 - normals[f as usize].dot(normals[g as usize])).collect();
+    let mid = per.len() / 2;
+    *per.select_nth_unstable_by(mid, f32::total_cmp).1
+}
+
+/// The median over interior edges of `1 − n_f · n_g` for the two faces f, g on the edge
+/// (0 on a plane; at most 0.018 on the clean PSB meshes, 0.2-0.5 with normal noise of 1 % of
+/// the bounding-box diagonal); 0 for a mesh without interior edges.
+pub fn roughness(mesh: &TriMesh) -> f32 {
+    roughness_of(mesh, mesh.vertices(), &face_pairs(mesh))
+}
+
+/// `passes` rounds of Taubin smoothing (a λ step toward the one-ring mean, then a μ step
+/// away from it, uniform weights); vertices without neighbours stay put.
+pub fn taubin_smooth(mesh: &TriMesh, positions: &[[f32; 3]], passes: usize) -> Vec<[f32; 3]> {
+    let adj = mesh.adjacency();
+    let mut a: Vec<Vec3> = positions.iter().map(|&p| Vec3::from(p)).collect();
+    let mut b = a.clone();
+    for _ in 0..passes {
+        for w in [LAMBDA, MU] {
+            b.par_iter_mut().enumerate().for_each(|(i, out)| {
+                let nb = adj.neighbors(i);
+                *out = if nb.is_empty() {
+                    a[i]
+                } else {
+                    let mean = nb.iter().map(|&j| a[j as usize]).sum::<Vec3>() / nb.len() as f32;
+                    a[i] + (mean - a[i]) * w
+                };
+            });
+            std::mem::swap(&mut a, &mut b);
+        }
+    }
+    a.iter().map(Vec3::to_array).collect()
+}
+
+/// What [`denoise`] did.
+#[derive(Debug, Clone)]
+pub struct Denoised {
+    /// The smoothed mesh (same vertices and triangles, moved), or `None` when the input was
+    /// not rough.
+    pub mesh: Option<TriMesh>,
+    /// Taubin passes run.
+    pub passes: usize,
+    /// [`roughness`] before and after.
+    pub roughness: (f32, f32),
+}
+
+/// Smooths a mesh rougher than [`ROUGH`]: Taubin passes until its [`roughness`] is at most
+/// [`ROUGH`] (checked every few passes), then [`EXTENT`] times as many in all, at most
+/// `max_passes`. A mesh that is not rough comes back as `mesh: None`.
+///
+/// # Errors
+/// Those of [`TriMesh::new`] on the moved vertices (none for finite input).
+pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
+    let pairs = face_pairs(mesh);
+    let before = roughness_of(mesh, mesh.vertices(), &pairs);
+    if before <= ROUGH || max_passes == 0 {
+        return Ok(Denoised { mesh: None, passes: 0, roughness: (before, before) });
+    }
+    let mut positions = mesh.vertices().to_vec();
+    let mut passes = 0;
+    let mut after = before;
+    while passes < max_passes && after > ROUGH {
+        let step = CHECK_EVERY.min(max_passes - passes);
+        positions = taubin_smooth(mesh, &positions, step);
+        passes += step;
+        after = roughness_of(mesh, &positions, &pairs);
+    }
+    // Below the threshold the noise is gone at the scale of an edge but not at a few edges:
+    // go on for EXTENT times as long.
+    let extra = (passes * (EXTENT - 1)).min(max_passes - passes);
+    positions = taubin_smooth(mesh, &positions, extra);
+    passes += extra;
+    after = roughness_of(mesh, &positions, &pairs);
+    let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?;
+    Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after) })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+mod tests {
+    use super::*;
+    use crate::junction::Rng;
+    use crate::shapes::icosphere;
+
+    /// A unit icosphere with every vertex moved along its normal by Gaussian noise of
+    /// standard deviation `sigma`.
+    fn noisy_sphere(subdivisions: u32, sigma: f32) -> (TriMesh, TriMesh) {
+        let (v, t) = icosphere(1.0, subdivisions, [0.0; 3]);
+        let clean = TriMesh::new(v, t.clone()).unwrap();
+        let mut rng = Rng::new(7);
+        let moved = (0..clean.vertex_count())
+            .map(|i| (clean.position(i) + clean.normal(i) * (sigma * rng.normal())).to_array())
+            .collect();
+        (clean, TriMesh::new(moved, t).unwrap())
+    }
+
+    /// Mean distance of the vertices from the unit sphere.
+    fn off_sphere(mesh: &TriMesh) -> f32 {
+        (0..mesh.vertex_count()).map(|i| (mesh.position(i).length() - 1.0).abs()).sum::<f32>()
+            / mesh.vertex_count() as f32
+    }
+
+    #[test]
+    fn a_clean_mesh_is_left_alone() {
+        let (clean, _) = noisy_sphere(4, 0.0);
+        assert!(roughness(&clean) < 0.005, "{}", roughness(&clean));
+        let d = denoise(&clean, MAX_PASSES).unwrap();
+        assert!(d.mesh.is_none());
+        assert_eq!(d.passes, 0);
+    }
+
+    #[test]
+    fn a_noisy_sphere_is_smoothed_back_without_shrinking() {
+        // Mean edge of a 4-times subdivided unit icosphere: about 0.06; noise of one edge.
+        let (_, noisy) = noisy_sphere(4, 0.06);
+        let before = off_sphere(&noisy);
+        let d = denoise(&noisy, MAX_PASSES).unwrap();
+        assert!(d.roughness.0 > ROUGH && d.roughness.1 <= ROUGH, "{:?}", d.roughness);
+        assert!(d.passes >= EXTENT * CHECK_EVERY && d.passes <= MAX_PASSES, "{} passes", d.passes);
+        let smoothed = d.mesh.unwrap();
+        let after = off_sphere(&smoothed);
+        assert!(after < 0.4 * before, "off the sphere: {before} before, {after} after");
+        // Taubin smoothing keeps the size: the mean radius stays within 3 %.
+        let mean = (0..smoothed.vertex_count()).map(|i| smoothed.position(i).length()).sum::<f32>()
+            / smoothed.vertex_count() as f32;
+        assert!((mean - 1.0).abs() < 0.03, "mean radius {mean}");
+    }
+
+    #[test]
+    fn zero_passes_change_nothing() {
+        let (_, noisy) = noisy_sphere(2, 0.05);
+        assert_eq!(taubin_smooth(&noisy, noisy.vertices(), 0), noisy.vertices());
+        let d = denoise(&noisy, 0).unwrap();
+        assert!(d.mesh.is_none() && d.passes == 0);
+    }
+}
