@@ -28,52 +28,55 @@ const EXTENT: usize = 5;
 /// The default cap on the passes of [`denoise`].
 pub const MAX_PASSES: usize = 500;
 
-/// The pairs of non-degenerate faces that share an edge (every pair of faces on a
-/// non-manifold edge).
-fn face_pairs(mesh: &TriMesh) -> Vec<(u32, u32)> {
-    let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(3 * mesh.face_count());
-    for (f, t) in mesh.triangles().iter().enumerate() {
-        if mesh.is_degenerate(f) {
-            continue;
-        }
-        for k in 0..3 {
-            let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
-            keyed.push(((u64::from(a) << 32) | u64::from(b), f as u32));
-        }
-    }
-    keyed.par_sort_unstable();
-    let mut pairs = Vec::with_capacity(keyed.len() / 2);
-    let mut i = 0;
-    while i < keyed.len() {
-        let mut j = i + 1;
-        while j < keyed.len() && keyed[j].0 == keyed[i].0 {
-            j += 1;
-        }
-        for x in i..j {
-            for y in x + 1..j {
-                pairs.push((keyed[x].1, keyed[y].1));
+/// Vertices sampled by [`roughness`] (every k-th vertex, for at most this many).
+const SAMPLES: usize = 2048;
+
+/// [`roughness`] of the mesh's connectivity with vertices at `positions`, over the edges
+/// from every k-th vertex to its higher-numbered neighbours. The two faces on edge (i, j)
+/// are taken as (i, j, a) and (j, i, b) for the two common neighbours a, b of i and j
+/// (edges with another count are skipped), so the measure needs no face adjacency and does
+/// not depend on the winding.
+fn roughness_of(mesh: &TriMesh, positions: &[[f32; 3]]) -> f32 {
+    use std::cmp::Ordering;
+    let adj = mesh.adjacency();
+    let n = positions.len();
+    let p = |i: u32| Vec3::from(positions[i as usize]);
+    let stride = n.div_ceil(SAMPLES).max(1);
+    let mut per = Vec::with_capacity(3 * SAMPLES);
+    for i in (0..n).step_by(stride) {
+        let ni = adj.neighbors(i);
+        for &j in ni.iter().filter(|&&j| j as usize > i) {
+            let nj = adj.neighbors(j as usize);
+            let (mut a, mut b, mut count) = (0, 0, 0);
+            let mut apex = [0u32; 2];
+            while a < ni.len() && b < nj.len() && count <= 2 {
+                match ni[a].cmp(&nj[b]) {
+                    Ordering::Less => a += 1,
+                    Ordering::Greater => b += 1,
+                    Ordering::Equal => {
+                        if count < 2 {
+                            apex[count] = ni[a];
+                        }
+                        count += 1;
+                        a += 1;
+                        b += 1;
+                    }
+                }
+            }
+            if count != 2 {
+                continue;
+            }
+            let (pi, e) = (p(i as u32), p(j) - p(i as u32));
+            let n1 = e.cross(p(apex[0]) - pi).normalize_or_zero();
+            let n2 = (p(apex[1]) - pi).cross(e).normalize_or_zero();
+            if n1 != Vec3::ZERO && n2 != Vec3::ZERO {
+                per.push(1.0 - n1.dot(n2));
             }
         }
-        i = j;
     }
-    pairs
-}
-
-/// [`roughness`] of `positions` over precomputed [`face_pairs`].
-fn roughness_of(mesh: &TriMesh, positions: &[[f32; 3]], pairs: &[(u32, u32)]) -> f32 {
-    if pairs.is_empty() {
+    if per.is_empty() {
         return 0.0;
     }
-    let normals: Vec<Vec3> = mesh
-        .triangles()
-        .par_iter()
-        .map(|t| {
-            let p = t.map(|i| Vec3::from(positions[i as usize]));
-            (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
-        })
-        .collect();
-    let mut per: Vec<f32> =
-        pairs.par_iter().map(|&(f, g)| 1.0 - normals[f as usize].dot(normals[g as usize])).collect();
     let mid = per.len() / 2;
     *per.select_nth_unstable_by(mid, f32::total_cmp).1
 }
@@ -82,7 +85,7 @@ fn roughness_of(mesh: &TriMesh, positions: &[[f32; 3]], pairs: &[(u32, u32)]) ->
 /// (0 on a plane; at most 0.018 on the clean PSB meshes, 0.2-0.5 with normal noise of 1 % of
 /// the bounding-box diagonal); 0 for a mesh without interior edges.
 pub fn roughness(mesh: &TriMesh) -> f32 {
-    roughness_of(mesh, mesh.vertices(), &face_pairs(mesh))
+    roughness_of(mesh, mesh.vertices())
 }
 
 /// `passes` rounds of Taubin smoothing (a λ step toward the one-ring mean, then a μ step
@@ -127,8 +130,7 @@ pub struct Denoised {
 /// # Errors
 /// Those of [`TriMesh::new`] on the moved vertices (none for finite input).
 pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
-    let pairs = face_pairs(mesh);
-    let before = roughness_of(mesh, mesh.vertices(), &pairs);
+    let before = roughness_of(mesh, mesh.vertices());
     if before <= ROUGH || max_passes == 0 {
         return Ok(Denoised { mesh: None, passes: 0, roughness: (before, before) });
     }
@@ -139,14 +141,14 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
         let step = CHECK_EVERY.min(max_passes - passes);
         positions = taubin_smooth(mesh, &positions, step);
         passes += step;
-        after = roughness_of(mesh, &positions, &pairs);
+        after = roughness_of(mesh, &positions);
     }
     // Below the threshold the noise is gone at the scale of an edge but not at a few edges:
     // go on for EXTENT times as long.
     let extra = (passes * (EXTENT - 1)).min(max_passes - passes);
     positions = taubin_smooth(mesh, &positions, extra);
     passes += extra;
-    after = roughness_of(mesh, &positions, &pairs);
+    after = roughness_of(mesh, &positions);
     let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?;
     Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after) })
 }
