@@ -163,11 +163,13 @@ def analyze(
         descriptor: the field to extract from: the junction descriptor, or a baseline
             ("shape_radius", "mean_curvature" (|H|), "saliency") or a seeded "random" control.
         method: "junctura" (the default) or "paper" (the paper's steps as written).
-        denoise: with method "junctura", smooth a rough (noisy, scanned) mesh first: Taubin
-            passes, only when the median dihedral roughness is above 0.03 (clean meshes are
-            analysed as they are). diagnostics["denoise_passes"] says how many ran (the
-            shape radius and the loops are then those of the smoothed surface), and
-            diagnostics["roughness"] the input's roughness. False never smooths.
+        denoise: with method "junctura", smooth a noisy (scanned, perturbed) mesh first with
+            Taubin passes: only when it is rough (median dihedral roughness above 0.03) and
+            its bending is more than 0.4 concave (noise folds both ways; a clean mesh,
+            however coarse, bends mostly outward). diagnostics["denoise_passes"] says how
+            many ran (the shape radius and the loops are then those of the smoothed
+            surface); diagnostics["roughness"] and ["concave_share"] give the input's
+            measures. False never smooths.
         progress: called as progress(fraction, stage) from the calling thread while it runs.
         cancel: a CancelToken; cancel() from another thread stops the run with JuncturaError.
     Raises:

@@ -113,11 +113,11 @@ pub struct Analysis {
     pub filled_vertices: usize,
     /// Rays cast and missed.
     pub rays: (u64, u64),
-    /// Taubin passes run on a rough mesh before the analysis (0: the mesh was analysed as
-    /// given), and the input's roughness ([`crate::mesh::denoise::roughness`]; NaN when it
-    /// was not measured). After smoothing, the shape radius and the loops are those of the
+    /// Taubin passes run on a noisy mesh before the analysis (0: the mesh was analysed as
+    /// given), the input's roughness and concave share ([`crate::mesh::denoise`]; NaN when
+    /// not measured). After smoothing, the shape radius and the loops are those of the
     /// smoothed surface (same vertices, moved by at most a few noise amplitudes).
-    pub denoise: (usize, f32),
+    pub denoise: (usize, f32, f32),
 }
 
 /// The seed of the `random` control.
@@ -171,14 +171,14 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
         return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
     }
     let mut timings = Vec::new();
-    let mut denoise = (0, f32::NAN);
+    let mut denoise = (0, f32::NAN, f32::NAN);
     let smoothed;
     let mesh = if params.denoise == Denoise::Auto && params.extract.method == Method::Junctura {
         checkpoint(monitor, 0.0, "denoise")?;
         let t0 = Instant::now();
         let d = crate::mesh::denoise::denoise(mesh, crate::mesh::denoise::MAX_PASSES)?;
         timings.push(("denoise", t0.elapsed().as_secs_f64()));
-        denoise = (d.passes, d.roughness.0);
+        denoise = (d.passes, d.roughness.0, d.concave_share);
         smoothed = d.mesh;
         smoothed.as_ref().unwrap_or(mesh)
     } else {

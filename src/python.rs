@@ -502,6 +502,7 @@ fn analyze<'py>(
     info.push(("rays_missed", a.rays.1 as f64));
     info.push(("denoise_passes", a.denoise.0 as f64));
     info.push(("roughness", f64::from(a.denoise.1)));
+    info.push(("concave_share", f64::from(a.denoise.2)));
     build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info)
 }
 

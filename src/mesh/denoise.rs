@@ -1,23 +1,30 @@
 //! Denoising before analysis: a scanned or perturbed surface has vertex normals that point
 //! every way, so the shape radius's inward rays leave through the next bump and the cross
-//! sections are jagged. [`denoise`] measures how rough a mesh is ([`roughness`]) and, only
-//! when it is rougher than a clean tessellation, runs Taubin's λ|μ smoothing (a low-pass
-//! filter that does not shrink the shape the way plain averaging does; G. Taubin, "A signal
-//! processing approach to fair surface design", SIGGRAPH 1995) until it no longer is.
+//! sections are jagged. [`denoise`] measures how rough a mesh is ([`roughness`]) and which
+//! way it bends ([`concave_share`]) and, only when it is rough *and* folds both ways like
+//! noise, runs Taubin's λ|μ smoothing (a low-pass filter that does not shrink the shape the
+//! way plain averaging does; G. Taubin, "A signal processing approach to fair surface
+//! design", SIGGRAPH 1995).
 //!
 //! A clean mesh is returned untouched: every mesh of `../shared/psb` measures at most 0.018
-//! and the marching-tetrahedra figure at most 0.005, against the threshold [`ROUGH`] = 0.03;
-//! normal noise of 0.2 % of the bounding-box diagonal measures 0.03-0.17, 1 % 0.24-0.53
-//! (`docs/quality-log.md`).
+//! against [`ROUGH`] = 0.03, and the marching-tetrahedra figure at most 0.005. A coarse
+//! clean mesh can be rougher (the PSB meshes decimated to a fiftieth in Blender measure up
+//! to 0.30) but bends mostly outward (concave share at most 0.35, against [`NOISY_SHARE`]
+//! = 0.4), so it is not smoothed either. Normal noise of 1 % of the bounding-box diagonal
+//! measures 0.24-0.53 and 0.44-0.50 (`docs/quality-log.md`).
 
 use super::TriMesh;
 use crate::error::Result;
 use glam::Vec3;
 use rayon::prelude::*;
 
-/// Meshes rougher than this are smoothed: the median over interior edges of `1 − n_f · n_g`
+/// Meshes rougher than this may be noisy: the median over interior edges of `1 − n_f · n_g`
 /// for the two faces f, g on the edge (0.03 is a median dihedral angle of 14°).
 pub const ROUGH: f32 = 0.03;
+/// A rough mesh is taken for noisy when more than this share of its bending is concave
+/// ([`concave_share`]: 0.45-0.5 under normal noise of 1 % of the diagonal, at most 0.35 on
+/// clean PSB meshes decimated to a fiftieth).
+pub const NOISY_SHARE: f32 = 0.4;
 /// Taubin's shrinking and inflating steps (pass band k ≈ 0.1).
 const LAMBDA: f32 = 0.5;
 const MU: f32 = -0.53;
@@ -31,20 +38,22 @@ pub const MAX_PASSES: usize = 500;
 /// Vertices sampled by [`roughness`] (every k-th vertex, for at most this many).
 const SAMPLES: usize = 2048;
 
-/// [`roughness`] of the mesh's connectivity with vertices at `positions`, over the edges
-/// from every k-th vertex to its higher-numbered neighbours. The two faces on edge (i, j)
-/// are taken as (i, j, a) and (j, i, b) for the two common neighbours a, b of i and j
-/// (edges with another count are skipped), so the measure needs no face adjacency and does
-/// not depend on the winding.
-fn roughness_of(mesh: &TriMesh, positions: &[[f32; 3]]) -> f32 {
+/// [`roughness`] and [`concave_share`] of the mesh's connectivity with vertices at
+/// `positions`, over the edges from every k-th vertex to its higher-numbered neighbours.
+/// The two faces on edge (i, j) are taken as (i, j, a) and (j, i, b) for the two common
+/// neighbours a, b of i and j (edges with another count are skipped), so the measure needs
+/// no face adjacency; their normals are turned outward by `normals[i]`.
+fn bending(mesh: &TriMesh, positions: &[[f32; 3]], normals: &[Vec3]) -> (f32, f32) {
     use std::cmp::Ordering;
     let adj = mesh.adjacency();
     let n = positions.len();
     let p = |i: u32| Vec3::from(positions[i as usize]);
     let stride = n.div_ceil(SAMPLES).max(1);
     let mut per = Vec::with_capacity(3 * SAMPLES);
+    let (mut concave, mut total) = (0.0f64, 0.0f64);
     for i in (0..n).step_by(stride) {
         let ni = adj.neighbors(i);
+        let outward = normals[i];
         for &j in ni.iter().filter(|&&j| j as usize > i) {
             let nj = adj.neighbors(j as usize);
             let (mut a, mut b, mut count) = (0, 0, 0);
@@ -67,25 +76,62 @@ fn roughness_of(mesh: &TriMesh, positions: &[[f32; 3]]) -> f32 {
                 continue;
             }
             let (pi, e) = (p(i as u32), p(j) - p(i as u32));
-            let n1 = e.cross(p(apex[0]) - pi).normalize_or_zero();
-            let n2 = (p(apex[1]) - pi).cross(e).normalize_or_zero();
-            if n1 != Vec3::ZERO && n2 != Vec3::ZERO {
-                per.push(1.0 - n1.dot(n2));
+            let mut n1 = e.cross(p(apex[0]) - pi).normalize_or_zero();
+            let mut n2 = (p(apex[1]) - pi).cross(e).normalize_or_zero();
+            if n1 == Vec3::ZERO || n2 == Vec3::ZERO {
+                continue;
+            }
+            if n1.dot(outward) + n2.dot(outward) < 0.0 {
+                (n1, n2) = (-n1, -n2);
+            }
+            let bend = 1.0 - n1.dot(n2);
+            per.push(bend);
+            // Concave when the second face's apex lies above the first face's plane.
+            let angle = f64::from(n1.dot(n2).clamp(-1.0, 1.0).acos());
+            total += angle;
+            if (p(apex[1]) - pi).dot(n1) > 0.0 {
+                concave += angle;
             }
         }
     }
     if per.is_empty() {
-        return 0.0;
+        return (0.0, 0.0);
     }
     let mid = per.len() / 2;
-    *per.select_nth_unstable_by(mid, f32::total_cmp).1
+    let median = *per.select_nth_unstable_by(mid, f32::total_cmp).1;
+    (median, if total > 0.0 { (concave / total) as f32 } else { 0.0 })
+}
+
+/// The share of the bending (dihedral angles summed over edges) that is concave: about 0.5
+/// on a surface whose bumps are noise (neighbouring edges fold both ways), about 0.15-0.4 on
+/// clean meshes, however coarse (a closed surface bends mostly outward).
+pub fn concave_share(mesh: &TriMesh) -> f32 {
+    bending(mesh, mesh.vertices(), &mesh_normals(mesh)).1
+}
+
+/// The mesh's unit vertex normals as vectors.
+fn mesh_normals(mesh: &TriMesh) -> Vec<Vec3> {
+    (0..mesh.vertex_count()).map(|i| mesh.normal(i)).collect()
+}
+
+/// Area-weighted vertex normals of the mesh's (outward) faces with vertices at `positions`.
+fn normals_at(mesh: &TriMesh, positions: &[[f32; 3]]) -> Vec<Vec3> {
+    let mut out = vec![Vec3::ZERO; positions.len()];
+    for t in mesh.triangles() {
+        let p = t.map(|i| Vec3::from(positions[i as usize]));
+        let c = (p[1] - p[0]).cross(p[2] - p[0]);
+        for &i in t {
+            out[i as usize] += c;
+        }
+    }
+    out.iter().map(|n| n.normalize_or_zero()).collect()
 }
 
 /// The median over interior edges of `1 − n_f · n_g` for the two faces f, g on the edge
 /// (0 on a plane; at most 0.018 on the clean PSB meshes, 0.2-0.5 with normal noise of 1 % of
 /// the bounding-box diagonal); 0 for a mesh without interior edges.
 pub fn roughness(mesh: &TriMesh) -> f32 {
-    roughness_of(mesh, mesh.vertices())
+    bending(mesh, mesh.vertices(), &mesh_normals(mesh)).0
 }
 
 /// `passes` rounds of Taubin smoothing (a λ step toward the one-ring mean, then a μ step
@@ -121,18 +167,22 @@ pub struct Denoised {
     pub passes: usize,
     /// [`roughness`] before and after.
     pub roughness: (f32, f32),
+    /// The input's [`concave_share`].
+    pub concave_share: f32,
 }
 
-/// Smooths a mesh rougher than [`ROUGH`]: Taubin passes until its [`roughness`] is at most
-/// [`ROUGH`] (checked every few passes), then [`EXTENT`] times as many in all, at most
-/// `max_passes`. A mesh that is not rough comes back as `mesh: None`.
+/// Smooths a noisy mesh, one rougher than [`ROUGH`] whose bending is more than
+/// [`NOISY_SHARE`] concave: Taubin passes until its [`roughness`] is at most [`ROUGH`]
+/// (checked every few passes), then [`EXTENT`] times as many in all, at most `max_passes`.
+/// Any other mesh comes back as `mesh: None`: a clean one, and a coarse one (a low-poly
+/// model is rough too, but it bends outward).
 ///
 /// # Errors
 /// Those of [`TriMesh::new`] on the moved vertices (none for finite input).
 pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
-    let before = roughness_of(mesh, mesh.vertices());
-    if before <= ROUGH || max_passes == 0 {
-        return Ok(Denoised { mesh: None, passes: 0, roughness: (before, before) });
+    let (before, share) = bending(mesh, mesh.vertices(), &mesh_normals(mesh));
+    if before <= ROUGH || share <= NOISY_SHARE || max_passes == 0 {
+        return Ok(Denoised { mesh: None, passes: 0, roughness: (before, before), concave_share: share });
     }
     let mut positions = mesh.vertices().to_vec();
     let mut passes = 0;
@@ -141,16 +191,16 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
         let step = CHECK_EVERY.min(max_passes - passes);
         positions = taubin_smooth(mesh, &positions, step);
         passes += step;
-        after = roughness_of(mesh, &positions);
+        after = bending(mesh, &positions, &normals_at(mesh, &positions)).0;
     }
     // Below the threshold the noise is gone at the scale of an edge but not at a few edges:
     // go on for EXTENT times as long.
     let extra = (passes * (EXTENT - 1)).min(max_passes - passes);
     positions = taubin_smooth(mesh, &positions, extra);
     passes += extra;
-    after = roughness_of(mesh, &positions);
+    after = bending(mesh, &positions, &normals_at(mesh, &positions)).0;
     let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?;
-    Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after) })
+    Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after), concave_share: share })
 }
 
 #[cfg(test)]
@@ -194,6 +244,7 @@ mod tests {
         let before = off_sphere(&noisy);
         let d = denoise(&noisy, MAX_PASSES).unwrap();
         assert!(d.roughness.0 > ROUGH && d.roughness.1 <= ROUGH, "{:?}", d.roughness);
+        assert!(d.concave_share > NOISY_SHARE, "concave share {}", d.concave_share);
         assert!(d.passes >= EXTENT * CHECK_EVERY && d.passes <= MAX_PASSES, "{} passes", d.passes);
         let smoothed = d.mesh.unwrap();
         let after = off_sphere(&smoothed);
@@ -202,6 +253,22 @@ mod tests {
         let mean = (0..smoothed.vertex_count()).map(|i| smoothed.position(i).length()).sum::<f32>()
             / smoothed.vertex_count() as f32;
         assert!((mean - 1.0).abs() < 0.03, "mean radius {mean}");
+    }
+
+    /// Low-poly models are rough (large angles between faces) but bend outward: not noise.
+    #[test]
+    fn a_coarse_clean_mesh_is_not_taken_for_noise() {
+        let (v, t) = icosphere(1.0, 1, [0.0; 3]);
+        let ico = TriMesh::new(v, t).unwrap();
+        let (v, t) = crate::shapes::body_with_limb(1.0, 0.35, 2.5, 10, 6);
+        let limb = TriMesh::new(v, t).unwrap();
+        for (name, mesh) in [("icosphere", &ico), ("body with limb", &limb)] {
+            let (rough, share) = (roughness(mesh), concave_share(mesh));
+            assert!(rough > ROUGH, "{name}: roughness {rough}");
+            assert!(share < NOISY_SHARE, "{name}: concave share {share}");
+            let d = denoise(mesh, MAX_PASSES).unwrap();
+            assert!(d.mesh.is_none() && d.passes == 0, "{name}: smoothed");
+        }
     }
 
     #[test]

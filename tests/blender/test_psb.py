@@ -59,3 +59,22 @@ def test_psb_model(installed, core, empty_file, model):
     diag = np.linalg.norm(np.ptp(tris.reshape(-1, 3), axis=0))
     for c in loops:
         assert point_triangle_distance(loop_points_world(c), tris).max() < 1e-4 * diag
+
+
+@pytest.mark.skipif(not PSB.is_dir(), reason="no ../shared/psb beside the project")
+def test_a_low_poly_model_is_not_taken_for_noise(installed, core, empty_file):
+    """A Human (PSB 1) decimated to a tenth by Blender's Decimate modifier is rough, like a
+    noisy scan, but bends outward: analysed as it is, with its limbs."""
+    v, t = read_off(PSB / "off" / "1.off")
+    ob = add_mesh_object("human_low", v, t)
+    ob.modifiers.new("decimate", "DECIMATE").ratio = 0.1
+    low = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
+    low.calc_loop_triangles()
+    lv = np.array([p.co[:] for p in low.vertices], np.float32)
+    lt = np.array([tri.vertices[:] for tri in low.loop_triangles], np.int64)
+    assert len(lv) < 0.15 * len(v)
+    a = core.analyze(lv, lt)
+    d = a.diagnostics
+    assert d["roughness"] > 0.03 and d["concave_share"] < 0.4, d
+    assert d["denoise_passes"] == 0
+    assert len(a.junctions) >= 5  # arms, legs, head

@@ -197,6 +197,7 @@ def test_a_noisy_mesh_is_smoothed_first_unless_asked_not_to():
     noisy = v + rng.normal(0.0, 0.025, v.shape)
     a = junctura.analyze(noisy, t)
     assert a.diagnostics["denoise_passes"] > 0 and a.diagnostics["roughness"] > 0.03
+    assert a.diagnostics["concave_share"] > 0.4  # bumps fold both ways: noise
     assert "denoise" in a.diagnostics["timings"]
     # The limb's junction is still found where it meets the body.
     assert any(abs(j.center[2] - 0.954) < 0.3 and np.hypot(j.center[0], j.center[1]) < 0.1 for j in a.junctions)
