@@ -186,9 +186,11 @@ def extract_junctions(
     threshold_quantile: float = 0.5,
     junction_count: int | None = None,
     method: Literal["junctura", "paper"] = "junctura",
+    denoise: bool = True,
 ) -> Analysis:
     """Junctions from per-vertex fields already computed (no rays are cast): on analyze's
-    shape_radius and descriptor it reproduces analyze's junctions.
+    shape_radius and descriptor it reproduces analyze's junctions (given the same method
+    and denoise, a noisy mesh is smoothed the same way before the extraction).
 
     Raises:
         JuncturaError: bad arrays or parameters.

@@ -117,7 +117,7 @@ pub struct Analysis {
     /// given), the input's roughness and concave share ([`crate::mesh::denoise`]; NaN when
     /// not measured). After smoothing, the shape radius and the loops are those of the
     /// smoothed surface (same vertices, moved by at most a few noise amplitudes).
-    pub denoise: (usize, f32, f32),
+    pub denoise: DenoiseInfo,
 }
 
 /// The seed of the `random` control.
@@ -147,6 +147,25 @@ pub fn descriptor_field(
     })
 }
 
+/// What [`analysed_mesh`] did: (Taubin passes, the input's roughness, its concave share),
+/// NaN measures when it did not look.
+pub type DenoiseInfo = (usize, f32, f32);
+
+/// The mesh a method analyses: for `method="junctura"` with [`Denoise::Auto`], the smoothed
+/// copy of a noisy mesh ([`crate::mesh::denoise::denoise`]); `None` means `mesh` itself.
+/// [`analyze`] and the Python `extract_junctions` both go through it, so junctions
+/// re-extracted from `analyze`'s fields are those of the same surface.
+///
+/// # Errors
+/// Those of [`crate::mesh::denoise::denoise`].
+pub fn analysed_mesh(mesh: &TriMesh, method: Method, denoise: Denoise) -> Result<(Option<TriMesh>, DenoiseInfo)> {
+    if denoise == Denoise::Off || method != Method::Junctura {
+        return Ok((None, (0, f32::NAN, f32::NAN)));
+    }
+    let d = crate::mesh::denoise::denoise(mesh, crate::mesh::denoise::MAX_PASSES)?;
+    Ok((d.mesh, (d.passes, d.roughness.0, d.concave_share)))
+}
+
 /// Shape radius, descriptor and junctions of a mesh.
 ///
 /// # Errors
@@ -171,19 +190,13 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
         return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
     }
     let mut timings = Vec::new();
-    let mut denoise = (0, f32::NAN, f32::NAN);
-    let smoothed;
-    let mesh = if params.denoise == Denoise::Auto && params.extract.method == Method::Junctura {
-        checkpoint(monitor, 0.0, "denoise")?;
-        let t0 = Instant::now();
-        let d = crate::mesh::denoise::denoise(mesh, crate::mesh::denoise::MAX_PASSES)?;
+    checkpoint(monitor, 0.0, "denoise")?;
+    let t0 = Instant::now();
+    let (smoothed, denoise) = analysed_mesh(mesh, params.extract.method, params.denoise)?;
+    if !denoise.1.is_nan() {
         timings.push(("denoise", t0.elapsed().as_secs_f64()));
-        denoise = (d.passes, d.roughness.0, d.concave_share);
-        smoothed = d.mesh;
-        smoothed.as_ref().unwrap_or(mesh)
-    } else {
-        mesh
-    };
+    }
+    let mesh = smoothed.as_ref().unwrap_or(mesh);
     checkpoint(monitor, 0.0, "bvh")?;
     let t0 = Instant::now();
     let ctx = SdfContext::new(mesh);

@@ -508,7 +508,7 @@ fn analyze<'py>(
 
 /// Junctions from per-vertex fields already computed (no rays are cast).
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, shape_radius, descriptor, *, threshold_quantile=0.5, junction_count=None, method="junctura"))]
+#[pyo3(signature = (vertices, triangles, shape_radius, descriptor, *, threshold_quantile=0.5, junction_count=None, method="junctura", denoise=true))]
 #[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
 fn extract_junctions<'py>(
     py: Python<'py>,
@@ -519,15 +519,27 @@ fn extract_junctions<'py>(
     threshold_quantile: f64,
     junction_count: Option<i64>,
     method: &str,
+    denoise: bool,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
     let params = extract_params(threshold_quantile, junction_count, method)?;
     let mesh = mesh_from(vertices, triangles)?;
     let f = values_from(shape_radius, "shape_radius", mesh.vertex_count())?;
     let d = values_from(descriptor, "descriptor", mesh.vertex_count())?;
     let t0 = std::time::Instant::now();
-    let e = py.detach(|| crate::junction::extract_junctions(&mesh, &f, &d, &params))?;
+    let mode = if denoise { crate::analysis::Denoise::Auto } else { crate::analysis::Denoise::Off };
+    let (e, info) = py.detach(|| -> crate::error::Result<_> {
+        let (smoothed, info) = crate::analysis::analysed_mesh(&mesh, params.method, mode)?;
+        let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&mesh), &f, &d, &params)?;
+        Ok((e, info))
+    })?;
     let secs = t0.elapsed().as_secs_f64();
-    build_analysis(py, &mesh, f, d, e, &[("seconds_junctions", secs)])
+    let extra = [
+        ("seconds_junctions", secs),
+        ("denoise_passes", info.0 as f64),
+        ("roughness", f64::from(info.1)),
+        ("concave_share", f64::from(info.2)),
+    ];
+    build_analysis(py, &mesh, f, d, e, &extra)
 }
 
 #[pymodule]

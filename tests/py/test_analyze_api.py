@@ -201,6 +201,12 @@ def test_a_noisy_mesh_is_smoothed_first_unless_asked_not_to():
     assert "denoise" in a.diagnostics["timings"]
     # The limb's junction is still found where it meets the body.
     assert any(abs(j.center[2] - 0.954) < 0.3 and np.hypot(j.center[0], j.center[1]) < 0.1 for j in a.junctions)
+    # Re-extraction from analyze's fields smooths the same way and gives the same loops.
+    b = junctura.extract_junctions(noisy, t, a.shape_radius, a.descriptor)
+    assert b.diagnostics["denoise_passes"] == a.diagnostics["denoise_passes"]
+    assert len(b.junctions) == len(a.junctions)
+    for x, y in zip(a.junctions, b.junctions):
+        np.testing.assert_array_equal(x.loop, y.loop)
     off = junctura.analyze(noisy, t, denoise=False)
     assert off.diagnostics["denoise_passes"] == 0
     paper = junctura.analyze(noisy, t, method="paper")
