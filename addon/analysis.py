@@ -24,6 +24,7 @@ DEFAULTS = {
     "junction_count": 0,
     "descriptor": "junction",
     "method": "junctura",
+    "denoise": True,
 }
 
 # The parameters that only the extraction (after the descriptor) depends on.
@@ -54,9 +55,12 @@ def analyze_kwargs(params):
 
 
 def extract_kwargs(params):
-    """Keyword arguments for `junctura.extract_junctions`."""
+    """Keyword arguments for `junctura.extract_junctions`: the extraction keys, and the
+    analysis's `denoise` (the cached fields are those of the surface it analysed; runs
+    recorded before the option existed smoothed noisy meshes too)."""
     kw = {k: params[k] for k in EXTRACTION_KEYS}
     kw["junction_count"] = int(kw["junction_count"]) or None
+    kw["denoise"] = bool(params.get("denoise", True))
     return kw
 
 

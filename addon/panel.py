@@ -47,6 +47,7 @@ class VIEW3D_PT_junctura(bpy.types.Panel):
         for name in _DESCRIPTOR:
             col.prop(settings, name)
         col.prop(settings, "use_modifiers")
+        col.prop(settings, "denoise")
 
         row = layout.row(align=True)
         row.scale_y = 1.4

@@ -105,6 +105,14 @@ def _analysis_annotations(update=None):
             default=DEFAULTS["method"],
             **extra,
         ),
+        "denoise": BoolProperty(
+            name="Smooth Noisy Meshes",
+            description=(
+                "With the Junctura method, analyse a noisy (scanned) mesh after smoothing "
+                "a copy of it; clean meshes, however coarse, are analysed as they are"
+            ),
+            default=DEFAULTS["denoise"],
+        ),
         "use_modifiers": BoolProperty(
             name="Use Modifiers",
             description="Analyse the mesh with its modifiers and shape keys applied",

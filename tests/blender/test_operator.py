@@ -433,3 +433,36 @@ def test_invoke_runs_synchronously_when_headless(installed, core, figure):
         read_attr(figure.data, "junctura_descriptor"), a.descriptor
     )
     assert not installed.operators._RUNNING
+
+
+def test_a_noisy_mesh_is_smoothed_and_reextracted_the_same_way(
+    installed, core, empty_file, figure_arrays
+):
+    """Normal noise of 1 % of the diagonal: the operator analyses a smoothed copy (the
+    object's vertices stay as they were), says so, and re-extraction from the cached
+    fields smooths the same way, so it reproduces the core's junctions."""
+    v, q, _ = figure_arrays
+    rng = np.random.default_rng(4)
+    diag = float(np.linalg.norm(np.ptp(v, axis=0)))
+    noisy = (v + rng.normal(0.0, 0.01 * diag, v.shape)).astype(np.float32)
+    ob = add_mesh_object("Noisy", noisy, q)
+    assert bpy.ops.mesh.junctura_analyze() == {"FINISHED"}
+    np.testing.assert_array_equal(positions(ob.data), noisy)
+    assert ob["junctura_run"]["parameters"]["denoise"] is True
+    me = ob.data
+    t = installed.mesh_io.read_triangles(me)
+    a = core.analyze(noisy, t)
+    assert a.diagnostics["denoise_passes"] > 0
+    np.testing.assert_array_equal(read_attr(me, "junctura_shape_radius"), a.shape_radius)
+    assert bpy.ops.mesh.junctura_extract(threshold_quantile=0.7) == {"FINISHED"}
+    b = core.extract_junctions(
+        noisy, t, a.shape_radius, a.descriptor, threshold_quantile=0.7
+    )
+    assert b.diagnostics["denoise_passes"] == a.diagnostics["denoise_passes"]
+    np.testing.assert_array_equal(
+        read_attr(me, "junctura_junction", np.int32), b.junction_per_vertex
+    )
+    # Off: the same mesh analysed as it is.
+    assert bpy.ops.mesh.junctura_analyze(denoise=False) == {"FINISHED"}
+    off = core.analyze(noisy, t, denoise=False)
+    np.testing.assert_array_equal(read_attr(me, "junctura_shape_radius"), off.shape_radius)

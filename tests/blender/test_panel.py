@@ -49,6 +49,7 @@ def test_draw_before_a_run_shows_parameters_and_buttons(installed, figure):
         "junction_count",
         "method",
         "use_modifiers",
+        "denoise",
         "live_update",
     ):
         assert name in drawn, name

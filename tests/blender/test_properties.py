@@ -18,6 +18,7 @@ API = (
     "junction_count",
     "descriptor",
     "method",
+    "denoise",
 )
 
 
@@ -38,7 +39,7 @@ def test_defaults_equal_the_core_defaults(installed, core):
     for name in API:
         assert as_api(name, installed.analysis.DEFAULTS[name]) == analyze[name], name
     extract = api_defaults(core.extract_junctions)
-    for name in ("threshold_quantile", "junction_count", "method"):
+    for name in ("threshold_quantile", "junction_count", "method", "denoise"):
         assert as_api(name, installed.analysis.DEFAULTS[name]) == extract[name], name
 
 
