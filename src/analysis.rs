@@ -157,12 +157,17 @@ pub type DenoiseInfo = (usize, f32, f32);
 /// re-extracted from `analyze`'s fields are those of the same surface.
 ///
 /// # Errors
-/// Those of [`crate::mesh::denoise::denoise`].
-pub fn analysed_mesh(mesh: &TriMesh, method: Method, denoise: Denoise) -> Result<(Option<TriMesh>, DenoiseInfo)> {
+/// Those of [`crate::mesh::denoise::denoise`] (a cancelled `monitor` included).
+pub fn analysed_mesh(
+    mesh: &TriMesh,
+    method: Method,
+    denoise: Denoise,
+    monitor: &dyn Monitor,
+) -> Result<(Option<TriMesh>, DenoiseInfo)> {
     if denoise == Denoise::Off || method != Method::Junctura {
         return Ok((None, (0, f32::NAN, f32::NAN)));
     }
-    let d = crate::mesh::denoise::denoise(mesh, crate::mesh::denoise::MAX_PASSES)?;
+    let d = crate::mesh::denoise::denoise(mesh, crate::mesh::denoise::MAX_PASSES, monitor)?;
     Ok((d.mesh, (d.passes, d.roughness.0, d.concave_share)))
 }
 
@@ -192,7 +197,7 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     let mut timings = Vec::new();
     checkpoint(monitor, 0.0, "denoise")?;
     let t0 = Instant::now();
-    let (smoothed, denoise) = analysed_mesh(mesh, params.extract.method, params.denoise)?;
+    let (smoothed, denoise) = analysed_mesh(mesh, params.extract.method, params.denoise, monitor)?;
     if !denoise.1.is_nan() {
         timings.push(("denoise", t0.elapsed().as_secs_f64()));
     }

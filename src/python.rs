@@ -528,7 +528,7 @@ fn extract_junctions<'py>(
     let t0 = std::time::Instant::now();
     let mode = if denoise { crate::analysis::Denoise::Auto } else { crate::analysis::Denoise::Off };
     let (e, info) = py.detach(|| -> crate::error::Result<_> {
-        let (smoothed, info) = crate::analysis::analysed_mesh(&mesh, params.method, mode)?;
+        let (smoothed, info) = crate::analysis::analysed_mesh(&mesh, params.method, mode, &crate::progress::Silent)?;
         let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&mesh), &f, &d, &params)?;
         Ok((e, info))
     })?;

@@ -15,6 +15,7 @@
 
 use super::TriMesh;
 use crate::error::Result;
+use crate::progress::{Monitor, checkpoint};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -177,9 +178,12 @@ pub struct Denoised {
 /// Any other mesh comes back as `mesh: None`: a clean one, and a coarse one (a low-poly
 /// model is rough too, but it bends outward).
 ///
+/// `monitor` is asked between passes whether to stop (a large noisy mesh takes seconds).
+///
 /// # Errors
-/// Those of [`TriMesh::new`] on the moved vertices (none for finite input).
-pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
+/// [`crate::JuncturaError::Cancelled`] when `monitor` says so; those of [`TriMesh::new`] on
+/// the moved vertices (none for finite input).
+pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Result<Denoised> {
     let (before, share) = bending(mesh, mesh.vertices(), &mesh_normals(mesh));
     if before <= ROUGH || share <= NOISY_SHARE || max_passes == 0 {
         return Ok(Denoised { mesh: None, passes: 0, roughness: (before, before), concave_share: share });
@@ -188,6 +192,7 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
     let mut passes = 0;
     let mut after = before;
     while passes < max_passes && after > ROUGH {
+        checkpoint(monitor, 0.0, "denoise")?;
         let step = CHECK_EVERY.min(max_passes - passes);
         positions = taubin_smooth(mesh, &positions, step);
         passes += step;
@@ -195,9 +200,14 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
     }
     // Below the threshold the noise is gone at the scale of an edge but not at a few edges:
     // go on for EXTENT times as long.
-    let extra = (passes * (EXTENT - 1)).min(max_passes - passes);
-    positions = taubin_smooth(mesh, &positions, extra);
-    passes += extra;
+    let mut extra = (passes * (EXTENT - 1)).min(max_passes - passes);
+    while extra > 0 {
+        checkpoint(monitor, 0.0, "denoise")?;
+        let step = (4 * CHECK_EVERY).min(extra);
+        positions = taubin_smooth(mesh, &positions, step);
+        passes += step;
+        extra -= step;
+    }
     after = bending(mesh, &positions, &normals_at(mesh, &positions)).0;
     let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?;
     Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after), concave_share: share })
@@ -208,6 +218,7 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize) -> Result<Denoised> {
 mod tests {
     use super::*;
     use crate::junction::Rng;
+    use crate::progress::Silent;
     use crate::shapes::icosphere;
 
     /// A unit icosphere with every vertex moved along its normal by Gaussian noise of
@@ -232,7 +243,7 @@ mod tests {
     fn a_clean_mesh_is_left_alone() {
         let (clean, _) = noisy_sphere(4, 0.0);
         assert!(roughness(&clean) < 0.005, "{}", roughness(&clean));
-        let d = denoise(&clean, MAX_PASSES).unwrap();
+        let d = denoise(&clean, MAX_PASSES, &Silent).unwrap();
         assert!(d.mesh.is_none());
         assert_eq!(d.passes, 0);
     }
@@ -242,7 +253,7 @@ mod tests {
         // Mean edge of a 4-times subdivided unit icosphere: about 0.06; noise of one edge.
         let (_, noisy) = noisy_sphere(4, 0.06);
         let before = off_sphere(&noisy);
-        let d = denoise(&noisy, MAX_PASSES).unwrap();
+        let d = denoise(&noisy, MAX_PASSES, &Silent).unwrap();
         assert!(d.roughness.0 > ROUGH && d.roughness.1 <= ROUGH, "{:?}", d.roughness);
         assert!(d.concave_share > NOISY_SHARE, "concave share {}", d.concave_share);
         assert!(d.passes >= EXTENT * CHECK_EVERY && d.passes <= MAX_PASSES, "{} passes", d.passes);
@@ -266,16 +277,32 @@ mod tests {
             let (rough, share) = (roughness(mesh), concave_share(mesh));
             assert!(rough > ROUGH, "{name}: roughness {rough}");
             assert!(share < NOISY_SHARE, "{name}: concave share {share}");
-            let d = denoise(mesh, MAX_PASSES).unwrap();
+            let d = denoise(mesh, MAX_PASSES, &Silent).unwrap();
             assert!(d.mesh.is_none() && d.passes == 0, "{name}: smoothed");
         }
+    }
+
+    /// A cancelled monitor stops the smoothing of a noisy mesh.
+    #[test]
+    fn smoothing_can_be_cancelled() {
+        struct Stop;
+        impl Monitor for Stop {
+            fn report(&self, _: f32, _: &str) {}
+            fn is_cancelled(&self) -> bool {
+                true
+            }
+        }
+        let (clean, noisy) = noisy_sphere(3, 0.1);
+        assert!(matches!(denoise(&noisy, MAX_PASSES, &Stop), Err(crate::JuncturaError::Cancelled)));
+        // A clean mesh needs no pass, so there is nothing to cancel.
+        assert!(denoise(&clean, MAX_PASSES, &Stop).unwrap().mesh.is_none());
     }
 
     #[test]
     fn zero_passes_change_nothing() {
         let (_, noisy) = noisy_sphere(2, 0.05);
         assert_eq!(taubin_smooth(&noisy, noisy.vertices(), 0), noisy.vertices());
-        let d = denoise(&noisy, 0).unwrap();
+        let d = denoise(&noisy, 0, &Silent).unwrap();
         assert!(d.mesh.is_none() && d.passes == 0);
     }
 }
