@@ -176,23 +176,35 @@ impl FaceGrid {
         FaceGrid { cell, bound, cells, lo, hi }
     }
 
-    /// Every face whose centroid lies in a grid cell that meets the ball of radius
-    /// `radius + bound` about `p`: a superset of the faces within `radius` of `p`, in no
-    /// particular order.
-    fn near(&self, p: Vec3, radius: f32) -> Vec<u32> {
-        let r = radius + self.bound;
+    /// Every face whose centroid lies in a grid cell that may hold a face reaching into
+    /// the cylinder of `radius` about the axis through `center` along the unit `axis`,
+    /// over `[-half_length, half_length]`: a superset of the faces that
+    /// [`AxisScanner::from_faces`] keeps, in no particular order. A cell is skipped when its
+    /// centre is farther from the cylinder than half its diagonal plus the largest face
+    /// (a ball about `center` would gather about five times as many faces, the whole mesh
+    /// for a body-sized cut).
+    fn near_cylinder(&self, center: Vec3, axis: Vec3, radius: f32, half_length: f32) -> Vec<u32> {
+        let slack = 0.5 * 3f32.sqrt() * self.cell + self.bound;
+        // The scanner's snapping margin is far below this.
+        let (radial_max, axial_max) = (radius + slack * 1.01, half_length * 1.01 + slack * 1.01);
+        let meets = |(x, y, z): (i32, i32, i32)| {
+            let q = (Vec3::new(x as f32, y as f32, z as f32) + 0.5) * self.cell - center;
+            let along = q.dot(axis);
+            along.abs() <= axial_max && (q - axis * along).length() <= radial_max
+        };
+        let r = radius.hypot(half_length) + self.bound;
         let index = |v: f32, k: usize| {
             ((v / self.cell).floor().clamp(i32::MIN as f32, i32::MAX as f32) as i32).clamp(self.lo[k], self.hi[k])
         };
-        let lo = [index(p.x - r, 0), index(p.y - r, 1), index(p.z - r, 2)];
-        let hi = [index(p.x + r, 0), index(p.y + r, 1), index(p.z + r, 2)];
+        let lo = [index(center.x - r, 0), index(center.y - r, 1), index(center.z - r, 2)];
+        let hi = [index(center.x + r, 0), index(center.y + r, 1), index(center.z + r, 2)];
         let volume: i64 = (0..3).map(|k| i64::from(hi[k] - lo[k]) + 1).product();
         let mut out = Vec::new();
         if volume > self.cells.len() as i64 {
             // A query wider than the mesh: visit the occupied cells instead (in the map's
             // order, which varies between runs: callers sort).
-            for (&(x, y, z), list) in &self.cells {
-                if (lo[0]..=hi[0]).contains(&x) && (lo[1]..=hi[1]).contains(&y) && (lo[2]..=hi[2]).contains(&z) {
+            for (&key, list) in &self.cells {
+                if meets(key) {
                     out.extend_from_slice(list);
                 }
             }
@@ -201,7 +213,9 @@ impl FaceGrid {
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
-                    if let Some(list) = self.cells.get(&(x, y, z)) {
+                    if let Some(list) = self.cells.get(&(x, y, z))
+                        && meets((x, y, z))
+                    {
                         out.extend_from_slice(list);
                     }
                 }
@@ -220,7 +234,12 @@ impl FaceGrid {
         radius: f32,
         half_length: f32,
     ) -> Option<AxisScanner<'m>> {
-        let faces = self.near(center, radius.hypot(half_length));
+        // The unit axis for the cell test only: the scanner normalises `axis` itself.
+        let unit = axis.normalize_or_zero();
+        if unit == Vec3::ZERO {
+            return None;
+        }
+        let faces = self.near_cylinder(center, unit, radius, half_length);
         AxisScanner::from_faces(mesh, &faces, center, axis, radius, half_length).ok()
     }
 }
