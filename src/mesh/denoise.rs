@@ -23,8 +23,8 @@ use rayon::prelude::*;
 /// for the two faces f, g on the edge (0.03 is a median dihedral angle of 14°).
 pub const ROUGH: f32 = 0.03;
 /// A rough mesh is taken for noisy when more than this share of its bending is concave
-/// ([`concave_share`]: 0.45-0.5 under normal noise of 1 % of the diagonal, at most 0.35 on
-/// clean PSB meshes decimated to a fiftieth).
+/// ([`concave_share`]: 0.44-0.5 under normal noise of 1 % of the diagonal, at most 0.35 on
+/// clean PSB meshes decimated to between a fifth and a fiftieth).
 pub const NOISY_SHARE: f32 = 0.4;
 /// Taubin's shrinking and inflating steps (pass band k ≈ 0.1).
 const LAMBDA: f32 = 0.5;
