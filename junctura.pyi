@@ -100,13 +100,15 @@ class Junction:
         """Position in Analysis.junctions (and the id in junction_per_vertex)."""
     @property
     def center(self) -> npt.NDArray[np.float32]:
-        """(3,) joint position: the handle loop's centroid, inside the limb."""
+        """(3,) joint position, inside the limb on its axis: with method "junctura", the loop's
+        centroid slid toward the body while the cross-sections keep the loop's perimeter (the
+        base of the limb); on a uniform tube (an elbow) and with method "paper", the centroid."""
     @property
     def normal(self) -> npt.NDArray[np.float32]:
         """(3,) unit normal of the loop's plane, pointing from the thicker side to the thinner one."""
     @property
     def radius(self) -> float:
-        """Mean distance of the loop from center."""
+        """Mean distance of the loop from its centroid."""
     @property
     def loop(self) -> npt.NDArray[np.float32]:
         """(K, 3) closed handle loop on the surface (first point not repeated)."""

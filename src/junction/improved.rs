@@ -455,6 +455,16 @@ pub fn candidate_cuts(
     descriptor: &[f32],
     floor_quantile: f32,
 ) -> Vec<CandidateCut> {
+    candidates_and_grid(mesh, shape_radius, descriptor, floor_quantile).0
+}
+
+/// [`candidate_cuts`] and the face grid they were cut with.
+fn candidates_and_grid(
+    mesh: &TriMesh,
+    shape_radius: &[f32],
+    descriptor: &[f32],
+    floor_quantile: f32,
+) -> (Vec<CandidateCut>, FaceGrid) {
     use rayon::prelude::*;
     let f: Vec<f32> = smoothed_log_radius(mesh, shape_radius).into_iter().map(f32::exp).collect();
     let med = quantile(&f, 0.5);
@@ -492,7 +502,8 @@ pub fn candidate_cuts(
         },
     );
     raw.extend(skeleton_raw);
-    raw.into_par_iter()
+    let cuts = raw
+        .into_par_iter()
         .map(|(kind, ring, hint, strength, wide_angle)| {
             let c = ring.centroid();
             let r = ring.mean_radius(c);
@@ -528,7 +539,8 @@ pub fn candidate_cuts(
                 separates,
             }
         })
-        .collect()
+        .collect();
+    (cuts, grid)
 }
 
 /// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
@@ -614,10 +626,38 @@ pub fn is_joint_bend(c: &CandidateCut) -> bool {
     c.kind == CandidateKind::Bend && localised && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND))
 }
 
+/// A cut's section may grow by this factor over the loop's before it counts as the body.
+const JOINT_WIDEN: f32 = 1.1;
+/// How far toward the body a joint may slide from its loop (loop radii).
+const JOINT_SLIDE: f32 = 1.0;
+
+/// Where a rigger puts the joint of a cut: from the loop's centroid, slid toward the thick
+/// side along the loop's normal for as long as the cross-sections keep the loop's
+/// perimeter (within [`JOINT_WIDEN`]), that is to the base of the limb where it meets the
+/// body. A cut whose sections never widen within [`JOINT_SLIDE`] radii (a bend along a
+/// uniform tube: an elbow, a knee) keeps the centroid.
+fn joint_of(mesh: &TriMesh, grid: &FaceGrid, c: &CandidateCut) -> Vec3 {
+    const STEPS: usize = 20;
+    let r = c.radius;
+    let Some(scanner) = grid.scanner(mesh, c.center, c.toward_thin, SCAN_RADIUS * r, 1.01 * JOINT_SLIDE * r) else {
+        return c.center;
+    };
+    let p0 = c.ring.perimeter();
+    let offsets: Vec<f32> = (1..=STEPS).map(|k| -JOINT_SLIDE * r * k as f32 / STEPS as f32).collect();
+    let mut slide = 0.0;
+    for s in scanner.scan(&offsets) {
+        match s.perimeter {
+            Some(p) if p <= JOINT_WIDEN * p0 => slide = s.offset,
+            _ => return c.center + c.toward_thin * slide,
+        }
+    }
+    c.center
+}
+
 /// See the module docs.
 pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], params: &ExtractParams) -> Found {
     let floor = params.threshold_quantile.max(CANDIDATE_QUANTILE);
-    let candidates = candidate_cuts(mesh, shape_radius, descriptor, floor);
+    let (candidates, grid) = candidates_and_grid(mesh, shape_radius, descriptor, floor);
     let diagonal = mesh.bbox_diagonal();
     let mut scored: Vec<(f32, CandidateCut)> = candidates.into_iter().map(|c| (cut_score(&c, diagonal), c)).collect();
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -637,7 +677,8 @@ pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], 
             continue;
         }
         kept.push((c.center, c.radius));
-        cuts.push(Cut { ring: c.ring, region: Vec::new(), toward_thin: c.toward_thin, score });
+        let joint = Some(joint_of(mesh, &grid, &c));
+        cuts.push(Cut { ring: c.ring, region: Vec::new(), toward_thin: c.toward_thin, score, joint });
     }
     Found { cuts, counters: vec![("candidates", total as f64), ("duplicate_cuts", duplicates as f64)] }
 }
@@ -683,8 +724,8 @@ mod tests {
         assert_eq!(runs[0], runs[2]);
     }
 
-    /// Every limb attachment, the head's included, within 0.6 limb radius of a junction
-    /// centre in five poses (the target is half a radius), and on bent limbs every
+    /// Every limb attachment, the head's included, within half a limb radius of a junction
+    /// centre (the joint, [`joint_of`]) in five poses (the target), and on bent limbs every
     /// elbow and knee within one radius (the skeleton's localised bends). The measured
     /// distances are printed (`cargo test --release --lib figure_attachments -- --nocapture`).
     #[test]
@@ -695,7 +736,7 @@ mod tests {
             let attach: Vec<f32> = figure.attachments().iter().map(|a| nearest(&c, a.point) / a.radius).collect();
             println!("pose {pose} bend {elbow}: attachments at {attach:.2?} limb radii");
             for (i, (d, a)) in attach.iter().zip(figure.attachments()).enumerate() {
-                assert!(*d <= 0.6, "pose {pose} elbow {elbow}: limb {i} attachment {:?} at {d} radii", a.point);
+                assert!(*d <= 0.5, "pose {pose} elbow {elbow}: limb {i} attachment {:?} at {d} radii", a.point);
             }
             if elbow > 0.0 {
                 let joints: Vec<f32> =

@@ -105,11 +105,14 @@ impl ExtractParams {
 /// One junction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Junction {
-    /// Joint position: the loop's centroid (inside the limb, on its axis).
+    /// Joint position, inside the limb on its axis: for [`Method::Junctura`] the loop's
+    /// centroid slid toward the body while the cross-sections keep the loop's perimeter
+    /// (`improved::joint_of`: the base of the limb); the centroid on a uniform tube and for
+    /// [`Method::Paper`].
     pub center: Vec3,
     /// Unit normal of the loop's plane, pointing from the thicker side to the thinner one.
     pub normal: Vec3,
-    /// Mean distance of the loop from `center`.
+    /// Mean distance of the loop from its centroid.
     pub radius: f32,
     /// The closed handle loop (first point not repeated), on the surface.
     pub loop_points: Vec<[f32; 3]>,
@@ -193,6 +196,9 @@ pub(crate) struct Cut {
     /// Direction from the thick side to the thin side (roughly the loop's normal).
     pub toward_thin: Vec3,
     pub score: f32,
+    /// The joint position when the method places it ([`Junction::center`]); the loop's
+    /// centroid otherwise.
+    pub joint: Option<Vec3>,
 }
 
 /// Output of a method: cuts plus counters.
@@ -206,12 +212,13 @@ fn finish(mesh: &TriMesh, shape_radius: &[f32], found: Found) -> Extraction {
     let n = mesh.vertex_count();
     let mut junctions = Vec::with_capacity(found.cuts.len());
     for cut in found.cuts {
-        let center = cut.ring.centroid();
+        let centroid = cut.ring.centroid();
+        let center = cut.joint.unwrap_or(centroid);
         let mut normal = cut.ring.plane_normal();
         if normal.dot(cut.toward_thin) < 0.0 {
             normal = -normal;
         }
-        let radius = cut.ring.mean_radius(center);
+        let radius = cut.ring.mean_radius(centroid);
         let region = if cut.region.is_empty() {
             weights::vertices_near_loop(mesh, &cut.ring, radius, shape_radius)
         } else {

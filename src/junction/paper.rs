@@ -163,7 +163,7 @@ pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], 
         let mean = |s: (f32, u32)| if s.1 > 0 { s.0 / s.1 as f32 } else { f32::INFINITY };
         let toward_thin = if mean(pos) <= mean(neg) { normal } else { -normal };
         let score = cluster.iter().map(|&v| descriptor[v as usize]).sum::<f32>() / cluster.len() as f32;
-        cuts.push(Cut { ring: closed[i].clone(), region, toward_thin, score });
+        cuts.push(Cut { ring: closed[i].clone(), region, toward_thin, score, joint: None });
     }
     cuts.sort_by(|a, b| b.score.total_cmp(&a.score));
     Found { cuts, counters: vec![("clusters", clusters.len() as f64), ("clusters_without_loop", no_loop as f64)] }
