@@ -150,10 +150,20 @@ impl<'m> AxisScanner<'m> {
                         &format!("face indices below the face count {}", triangles.len()),
                     ));
                 }
-                let mut list = list.to_vec();
-                list.sort_unstable();
-                list.dedup();
-                list.iter().filter_map(|&f| keep(&triangles[f as usize])).collect()
+                // Ascending and without repeats either way; a long list (a scanner as wide
+                // as the mesh) is marked in a bitmap instead of sorted.
+                if list.len() > triangles.len() / 16 {
+                    let mut seen = vec![false; triangles.len()];
+                    for &f in list {
+                        seen[f as usize] = true;
+                    }
+                    (0..triangles.len()).filter(|&f| seen[f]).filter_map(|f| keep(&triangles[f])).collect()
+                } else {
+                    let mut list = list.to_vec();
+                    list.sort_unstable();
+                    list.dedup();
+                    list.iter().filter_map(|&f| keep(&triangles[f as usize])).collect()
+                }
             }
         };
         let mut extents: Vec<f32> = faces.iter().map(|f| f.hi - f.lo).collect();
