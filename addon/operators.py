@@ -112,7 +112,7 @@ def _summary(ob, outputs):
     text = f'found {n} junction{"s" if n != 1 else ""} on "{ob.name}"'
     passes = int(outputs.diagnostics.get("denoise_passes", 0))
     if passes:
-        text += f" (the mesh was rough: analysed after {passes} smoothing passes, the object is unchanged)"
+        text += f" (the mesh was noisy: analysed after {passes} smoothing passes, the object is unchanged)"
     return text
 
 

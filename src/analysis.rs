@@ -91,6 +91,13 @@ pub enum Denoise {
     Off,
 }
 
+impl From<bool> for Denoise {
+    /// `true` is [`Denoise::Auto`] (the Python `denoise=` keyword and the CLI flag).
+    fn from(on: bool) -> Self {
+        if on { Denoise::Auto } else { Denoise::Off }
+    }
+}
+
 impl AnalyzeParams {
     /// The defaults of the Python API.
     pub fn new() -> Self {
@@ -147,9 +154,35 @@ pub fn descriptor_field(
     })
 }
 
-/// What [`analysed_mesh`] did: (Taubin passes, the input's roughness, its concave share),
-/// NaN measures when it did not look.
-pub type DenoiseInfo = (usize, f32, f32);
+/// What [`analysed_mesh`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DenoiseInfo {
+    /// Taubin passes run (0: the mesh was analysed as given).
+    pub passes: usize,
+    /// The input's [`crate::mesh::denoise::roughness`], NaN when it was not measured.
+    pub roughness: f32,
+    /// The input's [`crate::mesh::denoise::concave_share`], NaN when not measured.
+    pub concave_share: f32,
+}
+
+impl DenoiseInfo {
+    /// Nothing measured, nothing smoothed (`Denoise::Off`, or the paper's method).
+    pub const NOT_MEASURED: DenoiseInfo = DenoiseInfo { passes: 0, roughness: f32::NAN, concave_share: f32::NAN };
+
+    /// Whether the mesh was measured at all.
+    pub fn measured(&self) -> bool {
+        !self.roughness.is_nan()
+    }
+
+    /// The diagnostics entries the Python API reports.
+    pub fn entries(&self) -> [(&'static str, f64); 3] {
+        [
+            ("denoise_passes", self.passes as f64),
+            ("roughness", f64::from(self.roughness)),
+            ("concave_share", f64::from(self.concave_share)),
+        ]
+    }
+}
 
 /// The mesh a method analyses: for `method="junctura"` with [`Denoise::Auto`], the smoothed
 /// copy of a noisy mesh ([`crate::mesh::denoise::denoise`]); `None` means `mesh` itself.
@@ -165,10 +198,10 @@ pub fn analysed_mesh(
     monitor: &dyn Monitor,
 ) -> Result<(Option<TriMesh>, DenoiseInfo)> {
     if denoise == Denoise::Off || method != Method::Junctura {
-        return Ok((None, (0, f32::NAN, f32::NAN)));
+        return Ok((None, DenoiseInfo::NOT_MEASURED));
     }
     let d = crate::mesh::denoise::denoise(mesh, crate::mesh::denoise::MAX_PASSES, monitor)?;
-    Ok((d.mesh, (d.passes, d.roughness.0, d.concave_share)))
+    Ok((d.mesh, DenoiseInfo { passes: d.passes, roughness: d.roughness.0, concave_share: d.concave_share }))
 }
 
 /// Shape radius, descriptor and junctions of a mesh.
@@ -198,7 +231,7 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     checkpoint(monitor, 0.0, "denoise")?;
     let t0 = Instant::now();
     let (smoothed, denoise) = analysed_mesh(mesh, params.extract.method, params.denoise, monitor)?;
-    if !denoise.1.is_nan() {
+    if denoise.measured() {
         timings.push(("denoise", t0.elapsed().as_secs_f64()));
     }
     let mesh = smoothed.as_ref().unwrap_or(mesh);

@@ -476,7 +476,7 @@ fn analyze<'py>(
         k_neighbors: k,
         descriptor: descriptor.parse()?,
         extract: extract_params(threshold_quantile, junction_count, method)?,
-        denoise: if denoise { crate::analysis::Denoise::Auto } else { crate::analysis::Denoise::Off },
+        denoise: denoise.into(),
     };
     if let Some(cb) = &progress
         && !cb.is_callable()
@@ -500,9 +500,7 @@ fn analyze<'py>(
     info.push(("filled_vertices", a.filled_vertices as f64));
     info.push(("rays_cast", a.rays.0 as f64));
     info.push(("rays_missed", a.rays.1 as f64));
-    info.push(("denoise_passes", a.denoise.0 as f64));
-    info.push(("roughness", f64::from(a.denoise.1)));
-    info.push(("concave_share", f64::from(a.denoise.2)));
+    info.extend(a.denoise.entries());
     build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info)
 }
 
@@ -526,19 +524,15 @@ fn extract_junctions<'py>(
     let f = values_from(shape_radius, "shape_radius", mesh.vertex_count())?;
     let d = values_from(descriptor, "descriptor", mesh.vertex_count())?;
     let t0 = std::time::Instant::now();
-    let mode = if denoise { crate::analysis::Denoise::Auto } else { crate::analysis::Denoise::Off };
     let (e, info) = py.detach(|| -> crate::error::Result<_> {
-        let (smoothed, info) = crate::analysis::analysed_mesh(&mesh, params.method, mode, &crate::progress::Silent)?;
+        let (smoothed, info) =
+            crate::analysis::analysed_mesh(&mesh, params.method, denoise.into(), &crate::progress::Silent)?;
         let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&mesh), &f, &d, &params)?;
         Ok((e, info))
     })?;
     let secs = t0.elapsed().as_secs_f64();
-    let extra = [
-        ("seconds_junctions", secs),
-        ("denoise_passes", info.0 as f64),
-        ("roughness", f64::from(info.1)),
-        ("concave_share", f64::from(info.2)),
-    ];
+    let mut extra = vec![("seconds_junctions", secs)];
+    extra.extend(info.entries());
     build_analysis(py, &mesh, f, d, e, &extra)
 }
 

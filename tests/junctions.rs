@@ -231,7 +231,7 @@ fn a_noisy_figure_is_smoothed_and_its_limbs_found() {
     let (v, t) = fig.mesh(0.04);
     let clean = TriMesh::new(v, t.clone()).unwrap();
     let params = AnalyzeParams::new();
-    assert_eq!(analyze(&clean, &params, &Silent).unwrap().denoise.0, 0, "the clean figure was smoothed");
+    assert_eq!(analyze(&clean, &params, &Silent).unwrap().denoise.passes, 0, "the clean figure was smoothed");
     let sigma = 0.01 * clean.bbox_diagonal();
     let mut rng = junctura::junction::Rng::new(11);
     let moved = (0..clean.vertex_count())
@@ -239,13 +239,17 @@ fn a_noisy_figure_is_smoothed_and_its_limbs_found() {
         .collect();
     let noisy = TriMesh::new(moved, t).unwrap();
     let a = analyze(&noisy, &params, &Silent).unwrap();
-    assert!(a.denoise.0 > 0 && a.denoise.1 > junctura::mesh::denoise::ROUGH, "not smoothed: {:?}", a.denoise);
+    assert!(
+        a.denoise.passes > 0 && a.denoise.roughness > junctura::mesh::denoise::ROUGH,
+        "not smoothed: {:?}",
+        a.denoise
+    );
     let raw = analyze(&noisy, &AnalyzeParams { denoise: Denoise::Off, ..params }, &Silent).unwrap();
     println!(
         "noisy figure: {} junctions smoothed ({} passes, roughness {:.3}), {} not smoothed",
         a.extraction.junctions.len(),
-        a.denoise.0,
-        a.denoise.1,
+        a.denoise.passes,
+        a.denoise.roughness,
         raw.extraction.junctions.len()
     );
     let limbs = &fig.attachments()[1..];

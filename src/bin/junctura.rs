@@ -234,7 +234,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
                 loops_json,
                 json,
                 threshold_quantile,
-                if no_denoise { Denoise::Off } else { Denoise::Auto },
+                Denoise::from(!no_denoise),
                 &args,
             )?;
         }
@@ -309,7 +309,7 @@ fn evaluate(
         let mesh = TriMesh::new(v, model.triangles.clone())?;
         let result = analyze_mesh(&mesh, &params, &Silent)?;
         let seconds = t0.elapsed().as_secs_f64();
-        let passes = result.denoise.0;
+        let passes = result.denoise.passes;
         let loops: Vec<Vec<[f32; 3]>> = result.extraction.junctions.into_iter().map(|j| j.loop_points).collect();
         let score = truth.score_loops(&loops, seconds)?;
         let smoothed = if passes > 0 { format!("  smoothed {passes} passes") } else { String::new() };

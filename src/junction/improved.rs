@@ -225,7 +225,8 @@ impl FaceGrid {
     }
 
     /// An axis scanner over the faces near its cylinder ([`AxisScanner::from_faces`] sorts
-    /// them, so the loops do not depend on the order [`FaceGrid::near`] found them in).
+    /// them, so the loops do not depend on the order [`FaceGrid::near_cylinder`] found
+    /// them in).
     fn scanner<'m>(
         &self,
         mesh: &'m TriMesh,
@@ -643,11 +644,12 @@ fn joint_of(mesh: &TriMesh, grid: &FaceGrid, c: &CandidateCut) -> Vec3 {
         return c.center;
     };
     let p0 = c.ring.perimeter();
-    let offsets: Vec<f32> = (1..=STEPS).map(|k| -JOINT_SLIDE * r * k as f32 / STEPS as f32).collect();
     let mut slide = 0.0;
-    for s in scanner.scan(&offsets) {
-        match s.perimeter {
-            Some(p) if p <= JOINT_WIDEN * p0 => slide = s.offset,
+    for k in 1..=STEPS {
+        let t = -JOINT_SLIDE * r * k as f32 / STEPS as f32;
+        // Stop at the first section that is no ring or longer than the loop: the body.
+        match scanner.ring_at(t) {
+            Some(ring) if ring.perimeter() <= JOINT_WIDEN * p0 => slide = t,
             _ => return c.center + c.toward_thin * slide,
         }
     }

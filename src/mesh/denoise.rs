@@ -44,7 +44,7 @@ const SAMPLES: usize = 2048;
 /// The two faces on edge (i, j) are taken as (i, j, a) and (j, i, b) for the two common
 /// neighbours a, b of i and j (edges with another count are skipped), so the measure needs
 /// no face adjacency; their normals are turned outward by `normals[i]`.
-fn bending(mesh: &TriMesh, positions: &[[f32; 3]], normals: &[Vec3]) -> (f32, f32) {
+fn bending(mesh: &TriMesh, positions: &[[f32; 3]], normals: &[[f32; 3]]) -> (f32, f32) {
     use std::cmp::Ordering;
     let adj = mesh.adjacency();
     let n = positions.len();
@@ -54,7 +54,7 @@ fn bending(mesh: &TriMesh, positions: &[[f32; 3]], normals: &[Vec3]) -> (f32, f3
     let (mut concave, mut total) = (0.0f64, 0.0f64);
     for i in (0..n).step_by(stride) {
         let ni = adj.neighbors(i);
-        let outward = normals[i];
+        let outward = Vec3::from(normals[i]);
         for &j in ni.iter().filter(|&&j| j as usize > i) {
             let nj = adj.neighbors(j as usize);
             let (mut a, mut b, mut count) = (0, 0, 0);
@@ -107,32 +107,21 @@ fn bending(mesh: &TriMesh, positions: &[[f32; 3]], normals: &[Vec3]) -> (f32, f3
 /// on a surface whose bumps are noise (neighbouring edges fold both ways), about 0.15-0.4 on
 /// clean meshes, however coarse (a closed surface bends mostly outward).
 pub fn concave_share(mesh: &TriMesh) -> f32 {
-    bending(mesh, mesh.vertices(), &mesh_normals(mesh)).1
+    bending(mesh, mesh.vertices(), mesh.vertex_normals()).1
 }
 
-/// The mesh's unit vertex normals as vectors.
-fn mesh_normals(mesh: &TriMesh) -> Vec<Vec3> {
-    (0..mesh.vertex_count()).map(|i| mesh.normal(i)).collect()
-}
-
-/// Area-weighted vertex normals of the mesh's (outward) faces with vertices at `positions`.
-fn normals_at(mesh: &TriMesh, positions: &[[f32; 3]]) -> Vec<Vec3> {
-    let mut out = vec![Vec3::ZERO; positions.len()];
-    for t in mesh.triangles() {
-        let p = t.map(|i| Vec3::from(positions[i as usize]));
-        let c = (p[1] - p[0]).cross(p[2] - p[0]);
-        for &i in t {
-            out[i as usize] += c;
-        }
-    }
-    out.iter().map(|n| n.normalize_or_zero()).collect()
+/// [`bending`] of the mesh's connectivity with its vertices moved to `positions`, oriented by
+/// the area-weighted normals there ([`TriMesh::new`]'s, on the same faces).
+fn bending_at(mesh: &TriMesh, positions: &[[f32; 3]]) -> (f32, f32) {
+    let normals = super::area_weighted_normals(positions, mesh.triangles(), &mesh.degenerate);
+    bending(mesh, positions, &normals)
 }
 
 /// The median over interior edges of `1 − n_f · n_g` for the two faces f, g on the edge
 /// (0 on a plane; at most 0.018 on the clean PSB meshes, 0.2-0.5 with normal noise of 1 % of
 /// the bounding-box diagonal); 0 for a mesh without interior edges.
 pub fn roughness(mesh: &TriMesh) -> f32 {
-    bending(mesh, mesh.vertices(), &mesh_normals(mesh)).0
+    bending(mesh, mesh.vertices(), mesh.vertex_normals()).0
 }
 
 /// `passes` rounds of Taubin smoothing (a λ step toward the one-ring mean, then a μ step
@@ -184,7 +173,7 @@ pub struct Denoised {
 /// [`crate::JuncturaError::Cancelled`] when `monitor` says so; those of [`TriMesh::new`] on
 /// the moved vertices (none for finite input).
 pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Result<Denoised> {
-    let (before, share) = bending(mesh, mesh.vertices(), &mesh_normals(mesh));
+    let (before, share) = bending(mesh, mesh.vertices(), mesh.vertex_normals());
     if before <= ROUGH || share <= NOISY_SHARE || max_passes == 0 {
         return Ok(Denoised { mesh: None, passes: 0, roughness: (before, before), concave_share: share });
     }
@@ -196,7 +185,7 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Resu
         let step = CHECK_EVERY.min(max_passes - passes);
         positions = taubin_smooth(mesh, &positions, step);
         passes += step;
-        after = bending(mesh, &positions, &normals_at(mesh, &positions)).0;
+        after = bending_at(mesh, &positions).0;
     }
     // Below the threshold the noise is gone at the scale of an edge but not at a few edges:
     // go on for EXTENT times as long.
@@ -208,7 +197,7 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Resu
         passes += step;
         extra -= step;
     }
-    after = bending(mesh, &positions, &normals_at(mesh, &positions)).0;
+    after = bending_at(mesh, &positions).0;
     let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?;
     Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after), concave_share: share })
 }
