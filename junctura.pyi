@@ -139,7 +139,9 @@ class Analysis:
         """The junctions, ordered by index."""
     @property
     def diagnostics(self) -> dict[str, object]:
-        """Mesh diagnostics, counters and "timings" (seconds per stage)."""
+        """Mesh diagnostics, counters and "timings" (seconds per stage: "bvh", "shape_radius",
+        "descriptor", "junctions" one after another, "denoise" first when measured; the
+        descriptor's "neighbour_graph" is built during "bvh", on the other threads)."""
 
 def analyze(
     vertices: npt.ArrayLike,

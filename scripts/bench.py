@@ -463,14 +463,14 @@ def round_ratio(res: dict, mine, peer: str) -> float:
 def report(res: dict) -> list[str]:
     """The table of one mesh."""
     lines = [f"\n{res['name']}: {res['vertices']:,} vertices, {res['faces']:,} faces, {RAY_COUNT} rays per vertex"]
-    lines.append("  threads   bvh    shape_r  descr   juncts  analyze(best)  cpu/wall  Mrays/s  load")
+    lines.append("  threads   bvh    (knn)   shape_r  descr   juncts  analyze(best)  cpu/wall  Mrays/s  load")
     a = res["analyze"]
     for t in (1, 2):
         m = a[t]
         tm = m["timings"]
         mrays = m["rays"] / tm["shape_radius"] / 1e6
         lines.append(
-            f"  {t:>7} {fmt_s(tm['bvh'])} {fmt_s(tm['shape_radius'])} {fmt_s(tm['descriptor'])} {fmt_s(tm['junctions'])}"
+            f"  {t:>7} {fmt_s(tm['bvh'])} {fmt_s(tm.get('neighbour_graph', 0.0))} {fmt_s(tm['shape_radius'])} {fmt_s(tm['descriptor'])} {fmt_s(tm['junctions'])}"
             f" {fmt_s(m['wall'])} ({m['wall_best']:.3f}) {m['cpu'] / m['wall']:6.2f} {mrays:8.2f}  {m['load']:.1f}"
         )
     t1, t2 = a[1], a[2]
@@ -481,7 +481,8 @@ def report(res: dict) -> list[str]:
         lines.append(f"  shape radius per CPU-second (all threads' CPU time, best run): 1 thread "
                      f"{t1['rays'] / rc[1] / 1e6:.2f} Mrays/s, 2 threads {t2['rays'] / rc[2] / 1e6:.2f} Mrays/s "
                      "(equal values: the 2nd thread costs no extra work per ray)")
-    over = t2["wall"] - sum(t2["timings"].values())
+    # neighbour_graph runs during bvh (other threads) and is inside its wall time.
+    over = t2["wall"] - sum(v for k, v in t2["timings"].items() if k != "neighbour_graph")
     lines.append(f"  Python boundary (2 threads): analyze wall - its stages = {over:.3f} s, of which validation "
                  f"(mesh_diagnostics from Python: numpy -> TriMesh::new) {res['python_validate']:.3f} s")
     if "cli" in res:
@@ -510,8 +511,9 @@ def report(res: dict) -> list[str]:
         lines.append(f"    CGAL / junctura (bvh + shape radius), per ray, median of rounds: 1 thread x{1 / r1:.1f}, "
                      f"2 threads x{1 / r2:.1f}")
     if res["name"].startswith("teddy"):
-        rd = t2["timings"]["shape_radius"] + t2["timings"]["descriptor"]
-        lines.append(f"  targets (2 threads): shape radius + descriptor {rd:.3f} s (target < {TARGET_RADIUS_DESCRIPTOR}): "
+        # The descriptor's neighbour graph is built during the BVH build: counted in full.
+        rd = t2["timings"]["shape_radius"] + t2["timings"]["descriptor"] + t2["timings"].get("neighbour_graph", 0.0)
+        lines.append(f"  targets (2 threads): shape radius + descriptor (its neighbour graph included) {rd:.3f} s (target < {TARGET_RADIUS_DESCRIPTOR}): "
                      f"{'met' if rd < TARGET_RADIUS_DESCRIPTOR else 'NOT met'}; analyze {t2['wall']:.3f} s "
                      f"(target < {TARGET_ANALYZE}): {'met' if t2['wall'] < TARGET_ANALYZE else 'NOT met'}")
     others = [r["others"] for r in res["rounds"]]

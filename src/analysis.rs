@@ -5,9 +5,10 @@
 //! [`crate::junction`]), and [`extract_from_fields`] reruns only the extraction.
 
 use crate::baselines::{mean_curvature, mesh_saliency};
-use crate::descriptor::junction_descriptor;
+use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with};
 use crate::error::{JuncturaError, Result};
-use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions, improved::junctura_descriptor};
+use crate::junction::improved::{junctura_descriptor, junctura_descriptor_with};
+use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions};
 use crate::mesh::TriMesh;
 use crate::progress::{Monitor, checkpoint};
 use crate::sdf::{SdfContext, SdfParams};
@@ -114,7 +115,11 @@ pub struct Analysis {
     pub descriptor: Vec<f32>,
     /// The junctions.
     pub extraction: Extraction,
-    /// Seconds per stage, by name.
+    /// Seconds per stage, by name, in order: `denoise` (when measured), `bvh`,
+    /// `neighbour_graph`, `shape_radius`, `descriptor`, `junctions`. The descriptor's
+    /// k-nearest-neighbour graph is built on other threads during the BVH build:
+    /// `neighbour_graph` is its own duration, inside `bvh`'s (only for the junction
+    /// descriptors); the other stages follow one another.
     pub timings: Vec<(&'static str, f64)>,
     /// Vertices whose shape radius was filled from neighbours.
     pub filled_vertices: usize,
@@ -141,13 +146,28 @@ pub fn descriptor_field(
     method: Method,
     k: usize,
 ) -> Result<Vec<f32>> {
-    Ok(match (kind, method) {
-        (DescriptorKind::Junction, Method::Paper) => junction_descriptor(mesh.vertices(), shape_radius, k)?,
-        (DescriptorKind::Junction, Method::Junctura) => junctura_descriptor(mesh, shape_radius, k)?,
-        (DescriptorKind::ShapeRadius, _) => shape_radius.to_vec(),
-        (DescriptorKind::MeanCurvature, _) => mean_curvature(mesh).into_iter().map(f32::abs).collect(),
-        (DescriptorKind::Saliency, _) => mesh_saliency(mesh),
-        (DescriptorKind::Random, _) => {
+    descriptor_field_with(mesh, shape_radius, kind, method, k, None)
+}
+
+/// [`descriptor_field`] with the k-nearest-neighbour graph of the mesh's vertices already
+/// built (`graph`, used by the junction descriptors; built here when `None`).
+fn descriptor_field_with(
+    mesh: &TriMesh,
+    shape_radius: &[f32],
+    kind: DescriptorKind,
+    method: Method,
+    k: usize,
+    graph: Option<&KnnGraph>,
+) -> Result<Vec<f32>> {
+    Ok(match (kind, method, graph) {
+        (DescriptorKind::Junction, Method::Paper, Some(g)) => junction_descriptor_with(g, shape_radius),
+        (DescriptorKind::Junction, Method::Paper, None) => junction_descriptor(mesh.vertices(), shape_radius, k)?,
+        (DescriptorKind::Junction, Method::Junctura, Some(g)) => junctura_descriptor_with(mesh, shape_radius, g),
+        (DescriptorKind::Junction, Method::Junctura, None) => junctura_descriptor(mesh, shape_radius, k)?,
+        (DescriptorKind::ShapeRadius, ..) => shape_radius.to_vec(),
+        (DescriptorKind::MeanCurvature, ..) => mean_curvature(mesh).into_iter().map(f32::abs).collect(),
+        (DescriptorKind::Saliency, ..) => mesh_saliency(mesh),
+        (DescriptorKind::Random, ..) => {
             let mut rng = Rng::new(RANDOM_SEED);
             (0..mesh.vertex_count()).map(|_| rng.next_f32()).collect()
         }
@@ -236,17 +256,36 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     }
     let mesh = smoothed.as_ref().unwrap_or(mesh);
     checkpoint(monitor, 0.0, "bvh")?;
+    // The descriptor's neighbour graph needs only the vertices: it is built while the BVH
+    // build, which hardly runs in parallel, leaves the other threads idle.
     let t0 = Instant::now();
-    let ctx = SdfContext::new(mesh);
+    let wants_graph = params.descriptor == DescriptorKind::Junction;
+    let (ctx, graph) = rayon::join(
+        || SdfContext::new(mesh),
+        || {
+            let t = Instant::now();
+            wants_graph.then(|| KnnGraph::new(mesh.vertices(), params.k_neighbors).map(|g| (g, t.elapsed())))
+        },
+    );
     timings.push(("bvh", t0.elapsed().as_secs_f64()));
+    let graph = graph.transpose()?.map(|(g, took)| {
+        timings.push(("neighbour_graph", took.as_secs_f64()));
+        g
+    });
     let t0 = Instant::now();
     let scaled = Scaled { inner: monitor, lo: 0.02, hi: 0.85 };
     let sdf = ctx.compute(&params.sdf, &scaled)?;
     timings.push(("shape_radius", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.85, "descriptor")?;
     let t0 = Instant::now();
-    let descriptor =
-        descriptor_field(mesh, &sdf.radius_per_vertex, params.descriptor, params.extract.method, params.k_neighbors)?;
+    let descriptor = descriptor_field_with(
+        mesh,
+        &sdf.radius_per_vertex,
+        params.descriptor,
+        params.extract.method,
+        params.k_neighbors,
+        graph.as_ref(),
+    )?;
     timings.push(("descriptor", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.92, "junctions")?;
     let t0 = Instant::now();

@@ -95,9 +95,13 @@ pub fn smoothed_log_radius(mesh: &TriMesh, shape_radius: &[f32]) -> Vec<f32> {
 /// # Errors
 /// Those of [`KnnGraph::new`].
 pub fn junctura_descriptor(mesh: &TriMesh, shape_radius: &[f32], k_neighbors: usize) -> Result<Vec<f32>> {
-    let g = smoothed_log_radius(mesh, shape_radius);
     let graph = KnnGraph::new(mesh.vertices(), k_neighbors)?;
-    Ok(junction_descriptor_with(&graph, &g))
+    Ok(junctura_descriptor_with(mesh, shape_radius, &graph))
+}
+
+/// [`junctura_descriptor`] with the neighbour graph of the mesh's vertices already built.
+pub fn junctura_descriptor_with(mesh: &TriMesh, shape_radius: &[f32], graph: &KnnGraph) -> Vec<f32> {
+    junction_descriptor_with(graph, &smoothed_log_radius(mesh, shape_radius))
 }
 
 /// The grid cell of `p` for cells of side `cell`.
@@ -469,12 +473,24 @@ fn candidates_and_grid(
     use rayon::prelude::*;
     let f: Vec<f32> = smoothed_log_radius(mesh, shape_radius).into_iter().map(f32::exp).collect();
     let med = quantile(&f, 0.5);
-    let h = crate::baselines::mean_curvature(mesh);
-    let areas = super::vertex_areas(mesh);
-    let grid = FaceGrid::new(mesh, med.max(f32::MIN_POSITIVE));
-    let total_area = areas.iter().sum::<f32>().max(f32::MIN_POSITIVE);
     let floor = quantile(descriptor, floor_quantile);
-    let seeds = ranked_peaks(mesh, &f, descriptor, floor, MAX_SEEDS);
+    // The skeleton's level tree (one sequential sweep) is built while the other threads
+    // compute the curvature, the areas, the face grid and the seeds.
+    let (tree, ((h, areas), (grid, seeds))) = rayon::join(
+        || skeleton::level_tree(mesh, &f),
+        || {
+            rayon::join(
+                || (crate::baselines::mean_curvature(mesh), super::vertex_areas(mesh)),
+                || {
+                    rayon::join(
+                        || FaceGrid::new(mesh, med.max(f32::MIN_POSITIVE)),
+                        || ranked_peaks(mesh, &f, descriptor, floor, MAX_SEEDS),
+                    )
+                },
+            )
+        },
+    );
+    let total_area = areas.iter().sum::<f32>().max(f32::MIN_POSITIVE);
     let (mut raw, skeleton_raw) = rayon::join(
         || {
             seeds
@@ -488,7 +504,6 @@ fn candidates_and_grid(
                 .collect::<Vec<_>>()
         },
         || {
-            let tree = skeleton::level_tree(mesh, &f);
             skeleton::candidates(&tree, &SKELETON)
                 .into_par_iter()
                 .filter_map(|(kind, c)| {

@@ -150,14 +150,24 @@ impl<'m> AxisScanner<'m> {
                         &format!("face indices below the face count {}", triangles.len()),
                     ));
                 }
-                // Ascending and without repeats either way; a long list (a scanner as wide
-                // as the mesh) is marked in a bitmap instead of sorted.
-                if list.len() > triangles.len() / 16 {
-                    let mut seen = vec![false; triangles.len()];
+                // Ascending and without repeats either way; a list that is not short next to
+                // the mesh (a few per 64-face word or more) is marked in a bit set instead
+                // of sorted.
+                if list.len() > triangles.len() / 256 {
+                    let mut words = vec![0u64; triangles.len().div_ceil(64)];
                     for &f in list {
-                        seen[f as usize] = true;
+                        words[f as usize / 64] |= 1 << (f % 64);
                     }
-                    (0..triangles.len()).filter(|&f| seen[f]).filter_map(|f| keep(&triangles[f])).collect()
+                    let mut out = Vec::with_capacity(list.len());
+                    for (w, &bits) in words.iter().enumerate() {
+                        let mut bits = bits;
+                        while bits != 0 {
+                            let f = w * 64 + bits.trailing_zeros() as usize;
+                            bits &= bits - 1;
+                            out.extend(keep(&triangles[f]));
+                        }
+                    }
+                    out
                 } else {
                     let mut list = list.to_vec();
                     list.sort_unstable();

@@ -139,11 +139,17 @@ impl<'m> SdfContext<'m> {
     }
 }
 
-/// Median of a slice (the mean of the two middle values for an even count). Sorts it.
+/// Median of a non-empty slice (the mean of the two middle values for an even count), by
+/// selection; reorders the slice.
 pub(crate) fn median_in_place(x: &mut [f32]) -> f32 {
-    x.sort_unstable_by(f32::total_cmp);
-    let m = x.len() / 2;
-    if x.len() % 2 == 1 { x[m] } else { 0.5 * (x[m - 1] + x[m]) }
+    let odd = x.len() % 2 == 1;
+    let (below, &mut mid, _) = x.select_nth_unstable_by(x.len() / 2, f32::total_cmp);
+    if odd {
+        mid
+    } else {
+        // The largest value below the upper middle one is the lower middle one.
+        0.5 * (below.iter().copied().fold(f32::NEG_INFINITY, f32::max) + mid)
+    }
 }
 
 /// Outlier removal and aggregation of (length, θ) pairs.
@@ -256,5 +262,20 @@ mod tests {
         let w = aggregate_lengths(&mut rays, Aggregate::WeightedMean).unwrap();
         assert!((w - 1.0).abs() < 1e-6, "{w}");
         assert_eq!(aggregate_lengths(&mut [], Aggregate::Median), None);
+    }
+
+    proptest::proptest! {
+        /// The selection median is the sorted definition, bit for bit (the shape radius
+        /// does not depend on how the middle values are found).
+        #[test]
+        fn selection_median_is_the_sorted_median(ticks in proptest::collection::vec(0u8..24, 1..64), scale in 0.01f32..10.0) {
+            // Few distinct values: ties at the middle are common.
+            let mut x: Vec<f32> = ticks.iter().map(|&t| f32::from(t) * scale).collect();
+            let mut sorted = x.clone();
+            sorted.sort_unstable_by(f32::total_cmp);
+            let m = sorted.len() / 2;
+            let want = if sorted.len() % 2 == 1 { sorted[m] } else { 0.5 * (sorted[m - 1] + sorted[m]) };
+            proptest::prop_assert_eq!(median_in_place(&mut x).to_bits(), want.to_bits());
+        }
     }
 }

@@ -72,7 +72,10 @@ def test_analysis_attributes_have_the_documented_types(limb, result):
     assert labels <= set(range(len(a.junctions)))
     d = a.diagnostics
     assert d["vertex_count"] == n and d["filled_vertices"] == 0 and d["flipped_components"] == 0
-    assert set(d["timings"]) >= {"bvh", "shape_radius", "descriptor", "junctions"}
+    t = d["timings"]
+    assert set(t) >= {"bvh", "neighbour_graph", "shape_radius", "descriptor", "junctions"}
+    # The neighbour graph is built during the BVH build, inside that stage's wall time.
+    assert 0 < t["neighbour_graph"] <= t["bvh"]
 
 
 def test_the_limb_junction_is_at_the_joint(result):
