@@ -131,10 +131,17 @@ impl TriMesh {
         let flipped_components =
             fix_orientation(&vertices, &mut triangles, &degenerate, &component_per_vertex, components);
 
-        let edges = topology::edge_info(&triangles, &degenerate);
-        let adjacency = VertexAdjacency::from_triangles(n, &triangles, &degenerate);
+        // Three independent passes over the oriented faces, on the threads there are.
+        let (edges, (adjacency, vertex_normals)) = rayon::join(
+            || topology::edge_info(&triangles, &degenerate),
+            || {
+                rayon::join(
+                    || VertexAdjacency::from_triangles(n, &triangles, &degenerate),
+                    || area_weighted_normals(&vertices, &triangles, &degenerate),
+                )
+            },
+        );
         let isolated_vertices = (0..n).filter(|&i| adjacency.neighbors(i).is_empty()).count();
-        let vertex_normals = area_weighted_normals(&vertices, &triangles, &degenerate);
 
         let diagnostics = MeshDiagnostics {
             vertex_count: n,
