@@ -7,8 +7,8 @@
 use crate::baselines::{mean_curvature, mesh_saliency};
 use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with};
 use crate::error::{JuncturaError, Result};
-use crate::junction::improved::{junctura_descriptor, junctura_descriptor_with};
-use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions};
+use crate::junction::improved::{junctura_descriptor, smoothed_log_radius};
+use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions_with};
 use crate::mesh::TriMesh;
 use crate::progress::{Monitor, checkpoint};
 use crate::sdf::{SdfContext, SdfParams};
@@ -146,28 +146,13 @@ pub fn descriptor_field(
     method: Method,
     k: usize,
 ) -> Result<Vec<f32>> {
-    descriptor_field_with(mesh, shape_radius, kind, method, k, None)
-}
-
-/// [`descriptor_field`] with the k-nearest-neighbour graph of the mesh's vertices already
-/// built (`graph`, used by the junction descriptors; built here when `None`).
-fn descriptor_field_with(
-    mesh: &TriMesh,
-    shape_radius: &[f32],
-    kind: DescriptorKind,
-    method: Method,
-    k: usize,
-    graph: Option<&KnnGraph>,
-) -> Result<Vec<f32>> {
-    Ok(match (kind, method, graph) {
-        (DescriptorKind::Junction, Method::Paper, Some(g)) => junction_descriptor_with(g, shape_radius),
-        (DescriptorKind::Junction, Method::Paper, None) => junction_descriptor(mesh.vertices(), shape_radius, k)?,
-        (DescriptorKind::Junction, Method::Junctura, Some(g)) => junctura_descriptor_with(mesh, shape_radius, g),
-        (DescriptorKind::Junction, Method::Junctura, None) => junctura_descriptor(mesh, shape_radius, k)?,
-        (DescriptorKind::ShapeRadius, ..) => shape_radius.to_vec(),
-        (DescriptorKind::MeanCurvature, ..) => mean_curvature(mesh).into_iter().map(f32::abs).collect(),
-        (DescriptorKind::Saliency, ..) => mesh_saliency(mesh),
-        (DescriptorKind::Random, ..) => {
+    Ok(match (kind, method) {
+        (DescriptorKind::Junction, Method::Paper) => junction_descriptor(mesh.vertices(), shape_radius, k)?,
+        (DescriptorKind::Junction, Method::Junctura) => junctura_descriptor(mesh, shape_radius, k)?,
+        (DescriptorKind::ShapeRadius, _) => shape_radius.to_vec(),
+        (DescriptorKind::MeanCurvature, _) => mean_curvature(mesh).into_iter().map(f32::abs).collect(),
+        (DescriptorKind::Saliency, _) => mesh_saliency(mesh),
+        (DescriptorKind::Random, _) => {
             let mut rng = Rng::new(RANDOM_SEED);
             (0..mesh.vertex_count()).map(|_| rng.next_f32()).collect()
         }
@@ -278,18 +263,27 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     timings.push(("shape_radius", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.85, "descriptor")?;
     let t0 = Instant::now();
-    let descriptor = descriptor_field_with(
-        mesh,
-        &sdf.radius_per_vertex,
-        params.descriptor,
-        params.extract.method,
-        params.k_neighbors,
-        graph.as_ref(),
-    )?;
+    // junctura's descriptor and its extraction both start from log f smoothed on the mesh:
+    // it is computed once.
+    let smoothed = (params.descriptor == DescriptorKind::Junction && params.extract.method == Method::Junctura)
+        .then(|| smoothed_log_radius(mesh, &sdf.radius_per_vertex));
+    let descriptor = match (params.descriptor, &graph) {
+        (DescriptorKind::Junction, Some(g)) => {
+            junction_descriptor_with(g, smoothed.as_deref().unwrap_or(&sdf.radius_per_vertex))
+        }
+        _ => descriptor_field(
+            mesh,
+            &sdf.radius_per_vertex,
+            params.descriptor,
+            params.extract.method,
+            params.k_neighbors,
+        )?,
+    };
     timings.push(("descriptor", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.92, "junctions")?;
     let t0 = Instant::now();
-    let extraction = extract_junctions(mesh, &sdf.radius_per_vertex, &descriptor, &params.extract)?;
+    let extraction =
+        extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &params.extract, smoothed.as_deref())?;
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 1.0, "done")?;
     Ok(Analysis {

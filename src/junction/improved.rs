@@ -95,13 +95,9 @@ pub fn smoothed_log_radius(mesh: &TriMesh, shape_radius: &[f32]) -> Vec<f32> {
 /// # Errors
 /// Those of [`KnnGraph::new`].
 pub fn junctura_descriptor(mesh: &TriMesh, shape_radius: &[f32], k_neighbors: usize) -> Result<Vec<f32>> {
+    let g = smoothed_log_radius(mesh, shape_radius);
     let graph = KnnGraph::new(mesh.vertices(), k_neighbors)?;
-    Ok(junctura_descriptor_with(mesh, shape_radius, &graph))
-}
-
-/// [`junctura_descriptor`] with the neighbour graph of the mesh's vertices already built.
-pub fn junctura_descriptor_with(mesh: &TriMesh, shape_radius: &[f32], graph: &KnnGraph) -> Vec<f32> {
-    junction_descriptor_with(graph, &smoothed_log_radius(mesh, shape_radius))
+    Ok(junction_descriptor_with(&graph, &g))
 }
 
 /// The grid cell of `p` for cells of side `cell`.
@@ -152,7 +148,8 @@ struct FaceGrid {
     cell: f32,
     /// The largest distance from a face's centroid to its corners.
     bound: f32,
-    cells: std::collections::HashMap<(i32, i32, i32), Vec<u32>>,
+    /// Per cell, the faces whose centroid lies in it, with that centroid.
+    cells: std::collections::HashMap<(i32, i32, i32), Vec<(u32, Vec3)>>,
     /// The occupied cells' index range.
     lo: [i32; 3],
     hi: [i32; 3],
@@ -161,13 +158,13 @@ struct FaceGrid {
 impl FaceGrid {
     fn new(mesh: &TriMesh, cell: f32) -> Self {
         let v = mesh.vertices();
-        let mut cells: std::collections::HashMap<(i32, i32, i32), Vec<u32>> = std::collections::HashMap::new();
+        let mut cells: std::collections::HashMap<(i32, i32, i32), Vec<(u32, Vec3)>> = std::collections::HashMap::new();
         let mut bound = 0.0f32;
         for (fi, t) in mesh.triangles().iter().enumerate() {
             let p = t.map(|i| Vec3::from(v[i as usize]));
             let g = (p[0] + p[1] + p[2]) / 3.0;
             bound = bound.max(p.iter().map(|q| q.distance(g)).fold(0.0, f32::max));
-            cells.entry(cell_of(g, cell)).or_default().push(fi as u32);
+            cells.entry(cell_of(g, cell)).or_default().push((fi as u32, g));
         }
         let mut lo = [i32::MAX; 3];
         let mut hi = [i32::MIN; 3];
@@ -186,7 +183,9 @@ impl FaceGrid {
     /// [`AxisScanner::from_faces`] keeps, in no particular order. A cell is skipped when its
     /// centre is farther from the cylinder than half its diagonal plus the largest face
     /// (a ball about `center` would gather about five times as many faces, the whole mesh
-    /// for a body-sized cut).
+    /// for a body-sized cut). In a cell that meets the cylinder, a face is skipped when its
+    /// centroid is farther from the cylinder than the largest face (with room for rounding:
+    /// the scanner computes the same distance from the corners relative to `center`).
     fn near_cylinder(&self, center: Vec3, axis: Vec3, radius: f32, half_length: f32) -> Vec<u32> {
         let slack = 0.5 * 3f32.sqrt() * self.cell + self.bound;
         // The scanner's snapping margin is far below this.
@@ -195,6 +194,16 @@ impl FaceGrid {
             let q = (Vec3::new(x as f32, y as f32, z as f32) + 0.5) * self.cell - center;
             let along = q.dot(axis);
             along.abs() <= axial_max && (q - axis * along).length() <= radial_max
+        };
+        let (face_radial, face_axial) = ((radius + self.bound) * 1.01, (half_length + self.bound) * 1.01);
+        let near = |g: Vec3| {
+            let q = g - center;
+            let along = q.dot(axis);
+            let rounding = 64.0 * f32::EPSILON * g.abs().max_element().max(center.abs().max_element());
+            along.abs() <= face_axial + rounding && (q - axis * along).length() <= face_radial + rounding
+        };
+        let take = |out: &mut Vec<u32>, list: &[(u32, Vec3)]| {
+            out.extend(list.iter().filter(|&&(_, g)| near(g)).map(|&(f, _)| f));
         };
         let r = radius.hypot(half_length) + self.bound;
         let index = |v: f32, k: usize| {
@@ -209,7 +218,7 @@ impl FaceGrid {
             // order, which varies between runs: callers sort).
             for (&key, list) in &self.cells {
                 if meets(key) {
-                    out.extend_from_slice(list);
+                    take(&mut out, list);
                 }
             }
             return out;
@@ -220,7 +229,7 @@ impl FaceGrid {
                     if let Some(list) = self.cells.get(&(x, y, z))
                         && meets((x, y, z))
                     {
-                        out.extend_from_slice(list);
+                        take(&mut out, list);
                     }
                 }
             }
@@ -460,18 +469,23 @@ pub fn candidate_cuts(
     descriptor: &[f32],
     floor_quantile: f32,
 ) -> Vec<CandidateCut> {
-    candidates_and_grid(mesh, shape_radius, descriptor, floor_quantile).0
+    candidates_and_grid(mesh, shape_radius, None, descriptor, floor_quantile).0
 }
 
 /// [`candidate_cuts`] and the face grid they were cut with.
+/// `smoothed_log` is [`smoothed_log_radius`] of `shape_radius` when the caller has it.
 fn candidates_and_grid(
     mesh: &TriMesh,
     shape_radius: &[f32],
+    smoothed_log: Option<&[f32]>,
     descriptor: &[f32],
     floor_quantile: f32,
 ) -> (Vec<CandidateCut>, FaceGrid) {
     use rayon::prelude::*;
-    let f: Vec<f32> = smoothed_log_radius(mesh, shape_radius).into_iter().map(f32::exp).collect();
+    let f: Vec<f32> = match smoothed_log {
+        Some(g) => g.iter().map(|&x| x.exp()).collect(),
+        None => smoothed_log_radius(mesh, shape_radius).into_iter().map(f32::exp).collect(),
+    };
     let med = quantile(&f, 0.5);
     let floor = quantile(descriptor, floor_quantile);
     // The skeleton's level tree (one sequential sweep) is built while the other threads
@@ -672,9 +686,15 @@ fn joint_of(mesh: &TriMesh, grid: &FaceGrid, c: &CandidateCut) -> Vec3 {
 }
 
 /// See the module docs.
-pub(crate) fn extract(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], params: &ExtractParams) -> Found {
+pub(crate) fn extract(
+    mesh: &TriMesh,
+    shape_radius: &[f32],
+    smoothed_log: Option<&[f32]>,
+    descriptor: &[f32],
+    params: &ExtractParams,
+) -> Found {
     let floor = params.threshold_quantile.max(CANDIDATE_QUANTILE);
-    let (candidates, grid) = candidates_and_grid(mesh, shape_radius, descriptor, floor);
+    let (candidates, grid) = candidates_and_grid(mesh, shape_radius, smoothed_log, descriptor, floor);
     let diagonal = mesh.bbox_diagonal();
     let mut scored: Vec<(f32, CandidateCut)> = candidates.into_iter().map(|c| (cut_score(&c, diagonal), c)).collect();
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));

@@ -177,11 +177,23 @@ pub fn extract_junctions(
     descriptor: &[f32],
     params: &ExtractParams,
 ) -> Result<Extraction> {
+    extract_junctions_with(mesh, shape_radius, descriptor, params, None)
+}
+
+/// [`extract_junctions`], given [`improved::smoothed_log_radius`] of `shape_radius` when the
+/// caller has computed it (for junctura's descriptor), so that it is not computed twice.
+pub(crate) fn extract_junctions_with(
+    mesh: &TriMesh,
+    shape_radius: &[f32],
+    descriptor: &[f32],
+    params: &ExtractParams,
+    smoothed_log: Option<&[f32]>,
+) -> Result<Extraction> {
     params.validate()?;
     check_fields(mesh, shape_radius, descriptor)?;
     let found = match params.method {
         Method::Paper => paper::extract(mesh, shape_radius, descriptor, params),
-        Method::Junctura => improved::extract(mesh, shape_radius, descriptor, params),
+        Method::Junctura => improved::extract(mesh, shape_radius, smoothed_log, descriptor, params),
     };
     Ok(finish(mesh, shape_radius, found))
 }
