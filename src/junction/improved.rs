@@ -742,6 +742,35 @@ mod tests {
         e.junctions.iter().map(|j| j.center).collect()
     }
 
+    /// The face grid hands a scanner a superset of the faces it keeps: a scanner built from
+    /// the grid's list keeps the same faces, in the same order, as one that tests every face,
+    /// for random cylinders, also on a copy of the mesh far from the origin (rounding).
+    #[test]
+    fn grid_scanners_keep_what_whole_mesh_scanners_keep() {
+        let (v, t) = crate::shapes::body_with_limb(1.0, 0.3, 2.5, 120, 32);
+        let far: Vec<[f32; 3]> = v.iter().map(|p| [p[0] + 1000.0, p[1] - 700.0, p[2] + 300.0]).collect();
+        let mut rng = crate::junction::Rng::new(7);
+        let mut kept = 0;
+        for vertices in [v, far] {
+            let mesh = TriMesh::new(vertices, t.clone()).unwrap();
+            let (lo, hi) = mesh.bbox();
+            let grid = FaceGrid::new(&mesh, 0.2);
+            for _ in 0..200 {
+                let center = lo + (hi - lo) * Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+                let axis = Vec3::new(rng.normal(), rng.normal(), rng.normal());
+                let (radius, half) = (0.05 + 1.5 * rng.next_f32(), 0.05 + 2.0 * rng.next_f32());
+                let all = AxisScanner::new(&mesh, center, axis, radius, half).unwrap();
+                let from_grid = grid.scanner(&mesh, center, axis, radius, half).unwrap();
+                assert_eq!(all.face_count(), from_grid.face_count(), "{center:?} {axis:?} {radius} {half}");
+                for s in [-0.5, 0.0, 0.5] {
+                    assert_eq!(all.slice_at(s * half), from_grid.slice_at(s * half));
+                }
+                kept += all.face_count();
+            }
+        }
+        assert!(kept > 10_000, "the cylinders should cut the mesh: {kept} faces in all");
+    }
+
     /// Two extractions from the same fields give the same loops, point for point (hash-map
     /// orders vary between runs and must not reach the output).
     #[test]
