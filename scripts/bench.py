@@ -418,6 +418,7 @@ def bench_mesh(name: str, mesh_file: Path, off_file: Path | None, rounds: int, r
             info = {"vertices": res["vertices"], "faces": res["faces"]}
             this[threads] = statistics.median(x["timings"]["shape_radius"] for x in res["runs"])
             this[f"bvh{threads}"] = statistics.median(x["timings"]["bvh"] for x in res["runs"])
+            this[f"wall{threads}"] = statistics.median(x["wall"] for x in res["runs"])
             this["rays"] = res["runs"][0]["rays"]
         small = info["vertices"] < 200_000
         if exe is not None:
@@ -499,6 +500,11 @@ def report(res: dict) -> list[str]:
                      f"{e['rays'] / e['cast'] / 1e6:.2f} Mrays/s; {e['hits'] / e['rays']:.4f} of the rays hit")
         lines.append(f"    junctura shape radius / Embree cast, per ray, median of rounds: 1 thread {r1:.2f}, 2 threads {r2:.2f}"
                      " (< 1: junctura faster; junctura's time includes the outlier rule and the median)")
+        rounds = [r for r in res["rounds"] if "embree" in r and "wall2" in r]
+        if rounds:
+            ratio = statistics.median(r["wall2"] / (r["embree"] * r["rays"]) for r in rounds)
+            lines.append(f"    whole `analyze` on 2 threads / Embree's 1-thread cast of the same rays, median of rounds: "
+                         f"{ratio:.2f} (it moves far less with the host's speed than the seconds do)")
     else:
         lines.append("  no Embree peer (unavailable or --no-peers)")
     if "cgal" in res:
