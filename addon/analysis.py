@@ -60,7 +60,7 @@ def extract_kwargs(params):
     recorded before the option existed smoothed noisy meshes too)."""
     kw = {k: params[k] for k in EXTRACTION_KEYS}
     kw["junction_count"] = int(kw["junction_count"]) or None
-    kw["denoise"] = bool(params.get("denoise", True))
+    kw["denoise"] = bool(params.get("denoise", DEFAULTS["denoise"]))
     return kw
 
 

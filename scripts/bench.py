@@ -370,6 +370,10 @@ def run_cli(exe: Path, mesh: Path, threads: int, out_dir: Path) -> dict:
 # --------------------------------------------------------------------------- report
 
 
+# Timings of work done during another stage (on the other threads), inside its wall time.
+OVERLAPPED = ("neighbour_graph",)
+
+
 def fmt_s(x: float) -> str:
     return f"{x:7.3f}"
 
@@ -482,8 +486,7 @@ def report(res: dict) -> list[str]:
         lines.append(f"  shape radius per CPU-second (all threads' CPU time, best run): 1 thread "
                      f"{t1['rays'] / rc[1] / 1e6:.2f} Mrays/s, 2 threads {t2['rays'] / rc[2] / 1e6:.2f} Mrays/s "
                      "(equal values: the 2nd thread costs no extra work per ray)")
-    # neighbour_graph runs during bvh (other threads) and is inside its wall time.
-    over = t2["wall"] - sum(v for k, v in t2["timings"].items() if k != "neighbour_graph")
+    over = t2["wall"] - sum(v for k, v in t2["timings"].items() if k not in OVERLAPPED)
     lines.append(f"  Python boundary (2 threads): analyze wall - its stages = {over:.3f} s, of which validation "
                  f"(mesh_diagnostics from Python: numpy -> TriMesh::new) {res['python_validate']:.3f} s")
     if "cli" in res:
@@ -518,7 +521,7 @@ def report(res: dict) -> list[str]:
                      f"2 threads x{1 / r2:.1f}")
     if res["name"].startswith("teddy"):
         # The descriptor's neighbour graph is built during the BVH build: counted in full.
-        rd = t2["timings"]["shape_radius"] + t2["timings"]["descriptor"] + t2["timings"].get("neighbour_graph", 0.0)
+        rd = sum(t2["timings"].get(k, 0.0) for k in ("shape_radius", "descriptor", *OVERLAPPED))
         lines.append(f"  targets (2 threads): shape radius + descriptor (its neighbour graph included) {rd:.3f} s (target < {TARGET_RADIUS_DESCRIPTOR}): "
                      f"{'met' if rd < TARGET_RADIUS_DESCRIPTOR else 'NOT met'}; analyze {t2['wall']:.3f} s "
                      f"(target < {TARGET_ANALYZE}): {'met' if t2['wall'] < TARGET_ANALYZE else 'NOT met'}")

@@ -7,7 +7,7 @@
 use crate::baselines::{mean_curvature, mesh_saliency};
 use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with};
 use crate::error::{JuncturaError, Result};
-use crate::junction::improved::{junctura_descriptor, smoothed_log_radius};
+use crate::junction::improved::{junctura_descriptor, junctura_descriptor_with, smoothed_log_radius};
 use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions_with};
 use crate::mesh::TriMesh;
 use crate::progress::{Monitor, checkpoint};
@@ -244,12 +244,12 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     // The descriptor's neighbour graph needs only the vertices: it is built while the BVH
     // build, which hardly runs in parallel, leaves the other threads idle.
     let t0 = Instant::now();
-    let wants_graph = params.descriptor == DescriptorKind::Junction;
+    let junction_kind = params.descriptor == DescriptorKind::Junction;
     let (ctx, graph) = rayon::join(
         || SdfContext::new(mesh),
         || {
             let t = Instant::now();
-            wants_graph.then(|| KnnGraph::new(mesh.vertices(), params.k_neighbors).map(|g| (g, t.elapsed())))
+            junction_kind.then(|| KnnGraph::new(mesh.vertices(), params.k_neighbors).map(|g| (g, t.elapsed())))
         },
     );
     timings.push(("bvh", t0.elapsed().as_secs_f64()));
@@ -265,13 +265,13 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     let t0 = Instant::now();
     // junctura's descriptor and its extraction both start from log f smoothed on the mesh:
     // it is computed once.
-    let smoothed = (params.descriptor == DescriptorKind::Junction && params.extract.method == Method::Junctura)
+    let smoothed_log = (junction_kind && params.extract.method == Method::Junctura)
         .then(|| smoothed_log_radius(mesh, &sdf.radius_per_vertex));
-    let descriptor = match (params.descriptor, &graph) {
-        (DescriptorKind::Junction, Some(g)) => {
-            junction_descriptor_with(g, smoothed.as_deref().unwrap_or(&sdf.radius_per_vertex))
-        }
-        _ => descriptor_field(
+    // The junction descriptors on the graph built beside the BVH; the baselines as usual.
+    let descriptor = match (&graph, &smoothed_log) {
+        (Some(g), Some(s)) => junctura_descriptor_with(g, s),
+        (Some(g), None) => junction_descriptor_with(g, &sdf.radius_per_vertex),
+        (None, _) => descriptor_field(
             mesh,
             &sdf.radius_per_vertex,
             params.descriptor,
@@ -283,7 +283,7 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     checkpoint(monitor, 0.92, "junctions")?;
     let t0 = Instant::now();
     let extraction =
-        extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &params.extract, smoothed.as_deref())?;
+        extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &params.extract, smoothed_log.as_deref())?;
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 1.0, "done")?;
     Ok(Analysis {

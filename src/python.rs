@@ -523,15 +523,21 @@ fn extract_junctions<'py>(
     let mesh = mesh_from(vertices, triangles)?;
     let f = values_from(shape_radius, "shape_radius", mesh.vertex_count())?;
     let d = values_from(descriptor, "descriptor", mesh.vertex_count())?;
-    let t0 = std::time::Instant::now();
-    let (e, info) = py.detach(|| -> crate::error::Result<_> {
+    let (e, info, timings) = py.detach(|| -> crate::error::Result<_> {
+        let t0 = std::time::Instant::now();
         let (smoothed, info) =
             crate::analysis::analysed_mesh(&mesh, params.method, denoise.into(), &crate::progress::Silent)?;
+        let mut timings = Vec::new();
+        // The same stage names as `analyze`'s: the smoothing is not the extraction's time.
+        if info.measured() {
+            timings.push(("seconds_denoise", t0.elapsed().as_secs_f64()));
+        }
+        let t0 = std::time::Instant::now();
         let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&mesh), &f, &d, &params)?;
-        Ok((e, info))
+        timings.push(("seconds_junctions", t0.elapsed().as_secs_f64()));
+        Ok((e, info, timings))
     })?;
-    let secs = t0.elapsed().as_secs_f64();
-    let mut extra = vec![("seconds_junctions", secs)];
+    let mut extra = timings;
     extra.extend(info.entries());
     build_analysis(py, &mesh, f, d, e, &extra)
 }

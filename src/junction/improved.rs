@@ -97,7 +97,13 @@ pub fn smoothed_log_radius(mesh: &TriMesh, shape_radius: &[f32]) -> Vec<f32> {
 pub fn junctura_descriptor(mesh: &TriMesh, shape_radius: &[f32], k_neighbors: usize) -> Result<Vec<f32>> {
     let g = smoothed_log_radius(mesh, shape_radius);
     let graph = KnnGraph::new(mesh.vertices(), k_neighbors)?;
-    Ok(junction_descriptor_with(&graph, &g))
+    Ok(junctura_descriptor_with(&graph, &g))
+}
+
+/// [`junctura_descriptor`] from the vertices' neighbour graph and the
+/// [`smoothed_log_radius`], both already computed.
+pub fn junctura_descriptor_with(graph: &KnnGraph, smoothed_log: &[f32]) -> Vec<f32> {
+    junction_descriptor_with(graph, smoothed_log)
 }
 
 /// The grid cell of `p` for cells of side `cell`.
@@ -196,10 +202,11 @@ impl FaceGrid {
             along.abs() <= axial_max && (q - axis * along).length() <= radial_max
         };
         let (face_radial, face_axial) = ((radius + self.bound) * 1.01, (half_length + self.bound) * 1.01);
+        let center_size = center.abs().max_element();
         let near = |g: Vec3| {
             let q = g - center;
             let along = q.dot(axis);
-            let rounding = 64.0 * f32::EPSILON * g.abs().max_element().max(center.abs().max_element());
+            let rounding = 64.0 * f32::EPSILON * g.abs().max_element().max(center_size);
             along.abs() <= face_axial + rounding && (q - axis * along).length() <= face_radial + rounding
         };
         let take = |out: &mut Vec<u32>, list: &[(u32, Vec3)]| {

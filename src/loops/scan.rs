@@ -153,27 +153,27 @@ impl<'m> AxisScanner<'m> {
                 // Ascending and without repeats either way; a list that is not short next to
                 // the mesh (a few per 64-face word or more) is marked in a bit set instead
                 // of sorted.
-                if list.len() > triangles.len() / 256 {
+                let ascending: Vec<u32> = if list.len() > triangles.len() / 256 {
                     let mut words = vec![0u64; triangles.len().div_ceil(64)];
                     for &f in list {
                         words[f as usize / 64] |= 1 << (f % 64);
                     }
                     let mut out = Vec::with_capacity(list.len());
-                    for (w, &bits) in words.iter().enumerate() {
-                        let mut bits = bits;
+                    for (w, &word) in words.iter().enumerate() {
+                        let mut bits = word;
                         while bits != 0 {
-                            let f = w * 64 + bits.trailing_zeros() as usize;
+                            out.push((w * 64) as u32 + bits.trailing_zeros());
                             bits &= bits - 1;
-                            out.extend(keep(&triangles[f]));
                         }
                     }
                     out
                 } else {
-                    let mut list = list.to_vec();
-                    list.sort_unstable();
-                    list.dedup();
-                    list.iter().filter_map(|&f| keep(&triangles[f as usize])).collect()
-                }
+                    let mut sorted = list.to_vec();
+                    sorted.sort_unstable();
+                    sorted.dedup();
+                    sorted
+                };
+                ascending.iter().filter_map(|&f| keep(&triangles[f as usize])).collect()
             }
         };
         let mut extents: Vec<f32> = faces.iter().map(|f| f.hi - f.lo).collect();

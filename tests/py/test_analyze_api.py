@@ -207,6 +207,7 @@ def test_a_noisy_mesh_is_smoothed_first_unless_asked_not_to():
     # Re-extraction from analyze's fields smooths the same way and gives the same loops.
     b = junctura.extract_junctions(noisy, t, a.shape_radius, a.descriptor)
     assert b.diagnostics["denoise_passes"] == a.diagnostics["denoise_passes"]
+    assert {"denoise", "junctions"} <= set(b.diagnostics["timings"])
     assert len(b.junctions) == len(a.junctions)
     for x, y in zip(a.junctions, b.junctions):
         np.testing.assert_array_equal(x.loop, y.loop)
