@@ -7,8 +7,8 @@
 use junctura::TriMesh;
 use junctura::eval::{ModelTruth, PointSet, Psb, resample_loop, symmetric_mean_distance};
 use junctura::junction::improved::{
-    CANDIDATE_QUANTILE, CUT_DUPLICATE, CUT_THRESHOLD, JOINT_BEND_SCORE, candidate_cuts, cut_features, is_joint_bend,
-    junctura_descriptor,
+    CANDIDATE_QUANTILE, CUT_DUPLICATE, CUT_THRESHOLD, JOINT_BEND_SCORE, candidate_cuts, cut_features, handle_loop,
+    is_joint_bend, junctura_descriptor,
 };
 use junctura::sdf::{SdfParams, compute_shape_radius};
 use std::io::Write;
@@ -28,6 +28,7 @@ fn main() {
         let f = compute_shape_radius(&mesh, &SdfParams::default()).unwrap().radius_per_vertex;
         let d = junctura_descriptor(&mesh, &f, 20).unwrap();
         let diagonal = mesh.bbox_diagonal();
+        let h = junctura::baselines::mean_curvature(&mesh);
         let cuts: Vec<Vec<(PointSet, f64)>> = truth
             .segmentations
             .iter()
@@ -36,7 +37,8 @@ fn main() {
         let rows: Vec<serde_json::Value> = candidate_cuts(&mesh, &f, &d, CANDIDATE_QUANTILE)
             .iter()
             .map(|c| {
-                let loop_set = PointSet::new(resample_loop(&c.ring.points, truth.spacing()));
+                // Agreement of the loop the method would output for this candidate.
+                let loop_set = PointSet::new(resample_loop(&handle_loop(&mesh, &h, c).points, truth.spacing()));
                 // Per segmentation: the closest cut (index, distance in cut radii), or -1.
                 let (best, dr): (Vec<i64>, Vec<f64>) = cuts
                     .iter()

@@ -487,7 +487,7 @@ fn candidates_and_grid(
     smoothed_log: Option<&[f32]>,
     descriptor: &[f32],
     floor_quantile: f32,
-) -> (Vec<CandidateCut>, FaceGrid) {
+) -> (Vec<CandidateCut>, FaceGrid, Vec<f32>) {
     use rayon::prelude::*;
     let f: Vec<f32> = match smoothed_log {
         Some(g) => g.iter().map(|&x| x.exp()).collect(),
@@ -577,7 +577,7 @@ fn candidates_and_grid(
             }
         })
         .collect();
-    (cuts, grid)
+    (cuts, grid, h)
 }
 
 /// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
@@ -692,6 +692,15 @@ fn joint_of(mesh: &TriMesh, grid: &FaceGrid, c: &CandidateCut) -> Vec3 {
     c.center
 }
 
+/// The handle loop output for a candidate: its planar section moved onto the crease near it
+/// ([`crate::loops::crease_loop`], with the mesh's mean curvature `h`), or the section
+/// itself where the band around it holds no loop around the axis.
+#[doc(hidden)]
+pub fn handle_loop(mesh: &TriMesh, h: &[f32], c: &CandidateCut) -> crate::loops::Polyline {
+    crate::loops::crease_loop(mesh, h, &c.ring, c.toward_thin, c.radius, &crate::loops::CreaseParams::default())
+        .unwrap_or_else(|| c.ring.clone())
+}
+
 /// See the module docs.
 pub(crate) fn extract(
     mesh: &TriMesh,
@@ -701,12 +710,12 @@ pub(crate) fn extract(
     params: &ExtractParams,
 ) -> Found {
     let floor = params.threshold_quantile.max(CANDIDATE_QUANTILE);
-    let (candidates, grid) = candidates_and_grid(mesh, shape_radius, smoothed_log, descriptor, floor);
+    let (candidates, grid, h) = candidates_and_grid(mesh, shape_radius, smoothed_log, descriptor, floor);
     let diagonal = mesh.bbox_diagonal();
     let mut scored: Vec<(f32, CandidateCut)> = candidates.into_iter().map(|c| (cut_score(&c, diagonal), c)).collect();
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
     let total = scored.len();
-    let mut cuts: Vec<Cut> = Vec::new();
+    let mut cuts: Vec<(f32, CandidateCut)> = Vec::new();
     // Centre and radius of each kept cut.
     let mut kept: Vec<(Vec3, f32)> = Vec::new();
     let mut duplicates = 0usize;
@@ -721,9 +730,18 @@ pub(crate) fn extract(
             continue;
         }
         kept.push((c.center, c.radius));
-        let joint = Some(joint_of(mesh, &grid, &c));
-        cuts.push(Cut { ring: c.ring, region: Vec::new(), toward_thin: c.toward_thin, score, joint });
+        cuts.push((score, c));
     }
+    // The joints stay on the planar cut's axis.
+    use rayon::prelude::*;
+    let cuts: Vec<Cut> = cuts
+        .into_par_iter()
+        .map(|(score, c)| {
+            let joint = Some(joint_of(mesh, &grid, &c));
+            let ring = handle_loop(mesh, &h, &c);
+            Cut { ring, region: Vec::new(), toward_thin: c.toward_thin, score, joint }
+        })
+        .collect();
     Found { cuts, counters: vec![("candidates", total as f64), ("duplicate_cuts", duplicates as f64)] }
 }
 

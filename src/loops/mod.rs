@@ -26,12 +26,14 @@
 //! [`AxisScanner::new`]), and of the resulting polylines the closed one encircling the
 //! junction centre and closest to it is kept (the paper does not say how one loop is chosen).
 
+mod crease;
 mod eigen;
 mod pca;
 mod polyline;
 mod scan;
 mod slice;
 
+pub use crease::{CreaseParams, crease_loop};
 pub use eigen::{SymmetricEigen, symmetric_eigen};
 pub use pca::{Pca, RobustPcaParams, pca, robust_pca, robust_pca_with};
 pub use polyline::{Polyline, Site, pick_encircling};
