@@ -6,7 +6,7 @@
 //! the traversal closure, so traversal goes on past them instead of stopping there.
 
 use crate::mesh::TriMesh;
-use glam::{Vec3, Vec3A};
+use glam::{UVec2, Vec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
@@ -60,20 +60,32 @@ impl MeshBvh {
     }
 
     /// Closest face that a ray from `origin` along the unit `dir` leaves the solid through,
-    /// at distance at least `tmin`.
-    #[inline]
+    /// at distance at least `tmin`. Always inlined, with the traversal loop expanded in it,
+    /// so that a caller compiled for more CPU features (`SdfContext`'s x86-64-v3 copy) gets
+    /// the whole traversal compiled with them.
+    #[inline(always)]
     pub fn closest_exit(&self, origin: Vec3, dir: Vec3, tmin: f32) -> Option<Hit> {
         let d = Vec3A::from(nudge_axis_aligned(dir));
-        let ray = Ray::new(origin.into(), d, tmin, f32::INFINITY);
+        let mut ray = Ray::new(origin.into(), d, tmin, f32::INFINITY);
         let mut hit = RayHit::none();
         let tris = &self.tris;
-        // RtTriangle::ng is minus the outward (CCW) normal: the ray leaves through the face
-        // when ng · d < 0; faces it enters are culled here, inside the traversal.
-        let found = self.bvh.ray_traverse(ray, &mut hit, |r, slot| {
+        // `CwBvh::ray_traverse`'s loop, expanded here (obvhs's `traverse!`) so that it is
+        // compiled with the caller's CPU features. RtTriangle::ng is minus the outward (CCW)
+        // normal: the ray leaves through the face when ng · d < 0; faces it enters are
+        // culled here, inside the traversal.
+        let mut state = self.bvh.new_traversal(d);
+        let mut node;
+        obvhs::traverse!(self.bvh, node, state, node.intersect_ray(&ray, state.oct_inv4), {
+            let slot = state.primitive_id as usize;
             let t = &tris[slot];
-            if t.ng.dot(d) >= 0.0 { f32::INFINITY } else { t.intersect(r) }
+            let t = if t.ng.dot(d) >= 0.0 { f32::INFINITY } else { t.intersect(&ray) };
+            if t < ray.tmax {
+                hit.primitive_id = state.primitive_id;
+                hit.t = t;
+                ray.tmax = t;
+            }
         });
-        found.then(|| Hit { t: hit.t, face: self.face_of[hit.primitive_id as usize] })
+        (hit.t < f32::INFINITY).then(|| Hit { t: hit.t, face: self.face_of[hit.primitive_id as usize] })
     }
 
     /// The same query as [`MeshBvh::closest_exit`] by testing every triangle (an oracle).

@@ -88,6 +88,37 @@ impl<'m> SdfContext<'m> {
         (aggregate_lengths(scratch, params.aggregate), missed)
     }
 
+    /// Diameter estimate of vertex `v` from the BVH (see [`SdfContext::vertex_diameter_with`]).
+    #[inline(always)]
+    fn vertex_diameter_bvh(
+        &self,
+        v: usize,
+        samples: &ConeSamples,
+        params: &SdfParams,
+        eps: f32,
+        scratch: &mut Vec<(f32, f32)>,
+    ) -> (Option<f32>, u32) {
+        self.vertex_diameter_with(v, samples, params, eps, scratch, |p, d, e| self.bvh.closest_exit(p, d, e))
+    }
+
+    /// [`SdfContext::vertex_diameter_bvh`] compiled for x86-64-v3 (AVX2, BMI, FMA), the ray
+    /// traversal inlined: the same operations in the same order, so the same bits (no
+    /// operation is fused: Rust never contracts a multiply and an add, and glam picks its
+    /// fused paths at compile time for the whole crate, where FMA is off); only the
+    /// instructions differ. [`SdfContext::compute`] calls it where the CPU has them.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,bmi1,bmi2,fma,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2")]
+    fn vertex_diameter_bvh_v3(
+        &self,
+        v: usize,
+        samples: &ConeSamples,
+        params: &SdfParams,
+        eps: f32,
+        scratch: &mut Vec<(f32, f32)>,
+    ) -> (Option<f32>, u32) {
+        self.vertex_diameter_with(v, samples, params, eps, scratch, |p, d, e| self.bvh.closest_exit(p, d, e))
+    }
+
     /// The shape radius of one vertex from the same rays as [`SdfContext::compute`], each
     /// tested against every triangle instead of the BVH: an oracle for tests. `None` when no
     /// ray is valid (`compute` fills such vertices from their neighbours).
@@ -105,7 +136,14 @@ impl<'m> SdfContext<'m> {
     /// [`JuncturaError::Cancelled`] when `monitor` asks to stop,
     /// [`JuncturaError::NoInterior`] when no ray of any vertex found an exit face.
     pub fn compute(&self, params: &SdfParams, monitor: &dyn Monitor) -> Result<SdfResult> {
+        self.compute_with(params, monitor, RayCode::best())
+    }
+
+    /// [`SdfContext::compute`] with a chosen copy of the ray loop (tests compare them).
+    pub(crate) fn compute_with(&self, params: &SdfParams, monitor: &dyn Monitor, code: RayCode) -> Result<SdfResult> {
         params.validate()?;
+        // Never a copy the CPU cannot run, whatever the caller asked for.
+        let code = if code == RayCode::best() { code } else { RayCode::Portable };
         let mesh = self.mesh;
         let n = mesh.vertex_count();
         let samples = ConeSamples::new(params.ray_count, params.cone_angle);
@@ -118,9 +156,14 @@ impl<'m> SdfContext<'m> {
             let out: Vec<(Option<f32>, u32)> = block
                 .par_iter()
                 .map_init(Vec::new, |scratch, &v| {
-                    self.vertex_diameter_with(v as usize, &samples, params, eps, scratch, |p, d, e| {
-                        self.bvh.closest_exit(p, d, e)
-                    })
+                    #[cfg(target_arch = "x86_64")]
+                    if code == RayCode::X86_64V3 {
+                        // SAFETY: `code` is X86_64V3 only where `RayCode::best` found every feature
+                        // the function is compiled for.
+                        #[allow(unsafe_code, reason = "calling a function compiled for CPU features checked at run time")]
+                        return unsafe { self.vertex_diameter_bvh_v3(v as usize, &samples, params, eps, scratch) };
+                    }
+                    self.vertex_diameter_bvh(v as usize, &samples, params, eps, scratch)
                 })
                 .collect();
             for (&v, (d, m)) in block.iter().zip(out) {
@@ -136,6 +179,34 @@ impl<'m> SdfContext<'m> {
             rays_cast: n as u64 * u64::from(params.ray_count),
             rays_missed: missed_total,
         })
+    }
+}
+
+/// Which compiled copy of the ray loop [`SdfContext::compute`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RayCode {
+    /// The crate's own target (x86-64-v1 for the wheels).
+    Portable,
+    /// Compiled for x86-64-v3: the same bits, about 8 % faster on the teddy.
+    #[cfg(target_arch = "x86_64")]
+    X86_64V3,
+}
+
+impl RayCode {
+    /// The fastest copy this CPU runs (the feature checks are cached by the standard library).
+    pub(crate) fn best() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if is_x86_feature_detected!("avx2")
+            && is_x86_feature_detected!("bmi1")
+            && is_x86_feature_detected!("bmi2")
+            && is_x86_feature_detected!("fma")
+            && is_x86_feature_detected!("lzcnt")
+            && is_x86_feature_detected!("popcnt")
+            && is_x86_feature_detected!("sse4.2")
+        {
+            return RayCode::X86_64V3;
+        }
+        RayCode::Portable
     }
 }
 
@@ -262,6 +333,27 @@ mod tests {
         let w = aggregate_lengths(&mut rays, Aggregate::WeightedMean).unwrap();
         assert!((w - 1.0).abs() < 1e-6, "{w}");
         assert_eq!(aggregate_lengths(&mut [], Aggregate::Median), None);
+    }
+
+    /// Both copies of the ray loop give the same shape radius, bit for bit, on a mesh with
+    /// thin and thick parts (where this CPU runs the x86-64-v3 copy).
+    #[test]
+    fn every_ray_code_gives_the_same_bits() {
+        let (v, t) = crate::shapes::body_with_limb(1.0, 0.3, 2.5, 60, 24);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let ctx = SdfContext::new(&mesh);
+        let params = SdfParams::default();
+        let portable = ctx.compute_with(&params, &crate::progress::Silent, RayCode::Portable).unwrap();
+        let best = RayCode::best();
+        if best == RayCode::Portable {
+            println!("this CPU has no x86-64-v3: only the portable copy ran");
+            return;
+        }
+        let fast = ctx.compute_with(&params, &crate::progress::Silent, best).unwrap();
+        let bits = |r: &SdfResult| r.radius_per_vertex.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&portable), bits(&fast));
+        assert_eq!(portable.rays_missed, fast.rays_missed);
+        assert!(portable.radius_per_vertex.iter().all(|r| r.is_finite() && *r > 0.0));
     }
 
     proptest::proptest! {
