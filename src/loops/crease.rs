@@ -21,7 +21,7 @@ use super::{Polyline, Site};
 use crate::mesh::TriMesh;
 use glam::Vec3;
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::BinaryHeap;
 use std::f32::consts::{PI, TAU};
 
 /// The band and the edge cost of [`crease_loop`].
@@ -97,7 +97,9 @@ pub fn crease_loop(
     };
     // The band: flooded from the loop's vertices.
     let adj = mesh.adjacency();
-    let mut local: HashMap<u32, u32> = HashMap::new();
+    // Band index of every mesh vertex (NONE outside).
+    const NONE: u32 = u32::MAX;
+    let mut local = vec![NONE; mesh.vertex_count()];
     let mut verts: Vec<u32> = Vec::new();
     for site in &ring.sites {
         let ends = match *site {
@@ -105,8 +107,8 @@ pub fn crease_loop(
             Site::Edge { a, b, .. } => [a, b],
         };
         for v in ends {
-            if inside(v) && !local.contains_key(&v) {
-                local.insert(v, verts.len() as u32);
+            if local[v as usize] == NONE && inside(v) {
+                local[v as usize] = verts.len() as u32;
                 verts.push(v);
             }
         }
@@ -116,8 +118,8 @@ pub fn crease_loop(
         let v = verts[k];
         k += 1;
         for &j in adj.neighbors(v as usize) {
-            if !local.contains_key(&j) && inside(j) {
-                local.insert(j, verts.len() as u32);
+            if local[j as usize] == NONE && inside(j) {
+                local[j as usize] = verts.len() as u32;
                 verts.push(j);
             }
         }
@@ -142,7 +144,11 @@ pub fn crease_loop(
             adj.neighbors(verts[i] as usize)
                 .iter()
                 .filter_map(|j| {
-                    let lj = *local.get(j)? as usize;
+                    let lj = local[*j as usize];
+                    if lj == NONE {
+                        return None;
+                    }
+                    let lj = lj as usize;
                     let turn = theta[i] + wrap(theta[lj] - theta[i]);
                     let sheet = if turn > PI { 1 } else if turn <= -PI { -1 } else { 0 };
                     let hr = (0.5 * (hi + mean_curvature[*j as usize]) * radius).clamp(-3.0, 3.0);
