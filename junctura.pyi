@@ -105,7 +105,7 @@ class Junction:
         base of the limb); on a uniform tube (an elbow) and with method "paper", the centroid."""
     @property
     def normal(self) -> npt.NDArray[np.float32]:
-        """(3,) unit normal of the loop's plane, pointing from the thicker side to the thinner one."""
+        """(3,) unit normal of the loop's best-fitting plane, pointing from the thicker side to the thinner one."""
     @property
     def radius(self) -> float:
         """Mean distance of the loop from its centroid."""

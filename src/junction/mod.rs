@@ -110,7 +110,7 @@ pub struct Junction {
     /// (`improved::joint_of`: the base of the limb); the centroid on a uniform tube and for
     /// [`Method::Paper`].
     pub center: Vec3,
-    /// Unit normal of the loop's plane, pointing from the thicker side to the thinner one.
+    /// Unit normal of the loop's best-fitting plane, pointing from the thicker side to the thinner one.
     pub normal: Vec3,
     /// Mean distance of the loop from its centroid.
     pub radius: f32,

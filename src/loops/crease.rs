@@ -150,7 +150,13 @@ pub fn crease_loop(
                     }
                     let lj = lj as usize;
                     let turn = theta[i] + wrap(theta[lj] - theta[i]);
-                    let sheet = if turn > PI { 1 } else if turn <= -PI { -1 } else { 0 };
+                    let sheet = if turn > PI {
+                        1
+                    } else if turn <= -PI {
+                        -1
+                    } else {
+                        0
+                    };
                     let hr = (0.5 * (hi + mean_curvature[*j as usize]) * radius).clamp(-3.0, 3.0);
                     let cost = pi_.distance(mesh.position(*j as usize)) * (params.gain * hr).exp();
                     Some((lj as u32, sheet, cost))

@@ -160,7 +160,10 @@ impl<'m> SdfContext<'m> {
                     if code == RayCode::X86_64V3 {
                         // SAFETY: `code` is X86_64V3 only where `RayCode::best` found every feature
                         // the function is compiled for.
-                        #[allow(unsafe_code, reason = "calling a function compiled for CPU features checked at run time")]
+                        #[allow(
+                            unsafe_code,
+                            reason = "calling a function compiled for CPU features checked at run time"
+                        )]
                         return unsafe { self.vertex_diameter_bvh_v3(v as usize, &samples, params, eps, scratch) };
                     }
                     self.vertex_diameter_bvh(v as usize, &samples, params, eps, scratch)
