@@ -406,3 +406,60 @@ fn psb_human_agreement_is_plausible() {
     assert!(human.f1 > 0.2 && human.f1 < 0.7, "Human F1 {}", human.f1);
     assert!(teddy.f1 > human.f1 + 0.2);
 }
+
+/// On real models the crease loops sit closer to people's cuts than the planar sections
+/// they start from: over every candidate near a human cut (within 1.5 cut radii either
+/// way), the mean distance to the nearest cut, in cut radii, drops; every crease loop is a
+/// closed path of distinct mesh vertices that encircles its cut's axis.
+#[test]
+fn psb_crease_loops_move_toward_human_cuts() {
+    use junctura::eval::resample_loop;
+    use junctura::junction::improved::{CANDIDATE_QUANTILE, candidate_cuts, handle_loop, junctura_descriptor};
+    let Some(psb) = shared_psb() else { return };
+    let (mut planar_sum, mut crease_sum, mut pairs, mut moved) = (0.0, 0.0, 0usize, 0usize);
+    for id in [1, 161, 183, 281] {
+        let model = psb.load(id).unwrap();
+        let truth = ModelTruth::new(&model).unwrap();
+        let mesh = junctura::TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
+        let f =
+            junctura::sdf::compute_shape_radius(&mesh, &junctura::sdf::SdfParams::default()).unwrap().radius_per_vertex;
+        let d = junctura_descriptor(&mesh, &f, 20).unwrap();
+        let h = junctura::baselines::mean_curvature(&mesh);
+        let cuts: Vec<(PointSet, f64)> = truth
+            .segmentations
+            .iter()
+            .flat_map(|s| s.cuts.iter().map(|c| (PointSet::new(c.points.clone()), c.radius())))
+            .collect();
+        let nearest = |points: &[[f32; 3]]| {
+            let set = PointSet::new(resample_loop(points, truth.spacing()));
+            cuts.iter().map(|(c, r)| symmetric_mean_distance(&set, c) / r).fold(f64::INFINITY, f64::min)
+        };
+        let positions: std::collections::HashSet<[u32; 3]> =
+            mesh.vertices().iter().map(|p| p.map(f32::to_bits)).collect();
+        for c in candidate_cuts(&mesh, &f, &d, CANDIDATE_QUANTILE) {
+            let l = handle_loop(&mesh, &h, &c);
+            if l.points == c.ring.points {
+                continue;
+            }
+            moved += 1;
+            assert!(l.closed && l.len() >= 3, "model {id}: a crease loop of {} points", l.len());
+            assert!(l.points.iter().all(|p| positions.contains(&p.map(f32::to_bits))), "model {id}: off the vertices");
+            let distinct: std::collections::HashSet<[u32; 3]> = l.points.iter().map(|p| p.map(f32::to_bits)).collect();
+            assert_eq!(distinct.len(), l.len(), "model {id}: a crease loop repeats a vertex");
+            assert!(
+                l.encircles(c.ring.centroid(), c.toward_thin),
+                "model {id}: a crease loop does not encircle its axis"
+            );
+            let (dp, dc) = (nearest(&c.ring.points), nearest(&l.points));
+            if dp.min(dc) <= 1.5 {
+                planar_sum += dp;
+                crease_sum += dc;
+                pairs += 1;
+            }
+        }
+    }
+    let (planar, crease) = (planar_sum / pairs as f64, crease_sum / pairs as f64);
+    println!("{moved} loops moved; near a human cut ({pairs}): planar {planar:.3}, crease {crease:.3} cut radii");
+    assert!(pairs > 100, "{pairs} candidates near a human cut");
+    assert!(crease < 0.95 * planar, "crease loops {crease:.3} against planar sections {planar:.3} cut radii");
+}
