@@ -595,9 +595,11 @@ pub const JOINT_BEND_SCORE: f32 = 0.6;
 /// Candidates scoring below this are dropped.
 #[doc(hidden)]
 pub const CUT_THRESHOLD: f32 = 0.4;
-/// Kept cuts suppress candidates whose centre is within this many loop radii.
+/// Kept cuts suppress candidates whose centre is within this many loop radii (1.5 with
+/// planar loops; 1.3-1.55 all score within 0.3 points with crease loops, 1.4 best:
+/// `docs/quality-log.md`).
 #[doc(hidden)]
-pub const CUT_DUPLICATE: f32 = 1.5;
+pub const CUT_DUPLICATE: f32 = 1.4;
 
 /// Length of [`cut_features`].
 pub const FEATURES: usize = 22;
