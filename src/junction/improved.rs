@@ -27,6 +27,10 @@
 //!    decreasing prediction, dropping those whose centre is within [`CUT_DUPLICATE`] loop
 //!    radii of a kept one. Localised skeleton bends are kept as joints (a rigger's elbow)
 //!    whatever the prediction.
+//! 6. **Loops** ([`handle_loop`]): each kept cut's section moves onto the crease near it
+//!    ([`crate::loops::crease_loop`]: the cheapest closed path along mesh edges around the
+//!    axis within one loop radius of the plane, concave edges cheap), where people cut; the
+//!    joint stays on the section's axis ([`joint_of`]).
 
 use super::graph::{dijkstra, quantile};
 use super::skeleton::{self, SkeletonParams};
