@@ -21,8 +21,9 @@ pub fn vertex_areas(mesh: &TriMesh) -> Vec<f32> {
     a
 }
 
+/// A heap entry (distance, vertex) that `BinaryHeap` pops nearest first (ties: lower index).
 #[derive(PartialEq)]
-struct Item(f32, u32);
+pub(crate) struct Item(pub(crate) f32, pub(crate) u32);
 impl Eq for Item {}
 impl Ord for Item {
     fn cmp(&self, o: &Self) -> Ordering {

@@ -20,7 +20,7 @@
 //! [`Junction::loop_points`].
 
 mod cut_model;
-mod graph;
+pub(crate) mod graph;
 pub mod improved;
 pub mod paper;
 mod skeleton;

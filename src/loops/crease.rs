@@ -18,9 +18,9 @@
 //! from [`CreaseParams::sources`] vertices spread along the seam; the cheapest one is kept.
 
 use super::{Polyline, Site};
+use crate::junction::graph::Item;
 use crate::mesh::TriMesh;
 use glam::Vec3;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::f32::consts::{PI, TAU};
 
@@ -45,20 +45,6 @@ impl Default for CreaseParams {
 
 /// The band keeps out of this fraction of the loop's nearest distance from the axis.
 const AXIS_CLEARANCE: f32 = 0.3;
-
-#[derive(PartialEq)]
-struct Item(f32, u32);
-impl Eq for Item {}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
 
 /// An angle difference wrapped into (−π, π].
 fn wrap(x: f32) -> f32 {

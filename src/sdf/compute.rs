@@ -88,20 +88,8 @@ impl<'m> SdfContext<'m> {
         (aggregate_lengths(scratch, params.aggregate), missed)
     }
 
-    /// Diameter estimate of vertex `v` from the BVH (see [`SdfContext::vertex_diameter_with`]).
-    #[inline(always)]
-    fn vertex_diameter_bvh(
-        &self,
-        v: usize,
-        samples: &ConeSamples,
-        params: &SdfParams,
-        eps: f32,
-        scratch: &mut Vec<(f32, f32)>,
-    ) -> (Option<f32>, u32) {
-        self.vertex_diameter_with(v, samples, params, eps, scratch, |p, d, e| self.bvh.closest_exit(p, d, e))
-    }
-
-    /// [`SdfContext::vertex_diameter_bvh`] compiled for x86-64-v3 (AVX2, BMI, FMA), the ray
+    /// The BVH diameter estimate of vertex `v` ([`SdfContext::vertex_diameter_with`] with
+    /// [`MeshBvh::closest_exit`]) compiled for x86-64-v3 (AVX2, BMI, FMA), the ray
     /// traversal inlined: the same operations in the same order, so the same bits (no
     /// operation is fused: Rust never contracts a multiply and an add, and glam picks its
     /// fused paths at compile time for the whole crate, where FMA is off); only the
@@ -166,7 +154,9 @@ impl<'m> SdfContext<'m> {
                         )]
                         return unsafe { self.vertex_diameter_bvh_v3(v as usize, &samples, params, eps, scratch) };
                     }
-                    self.vertex_diameter_bvh(v as usize, &samples, params, eps, scratch)
+                    self.vertex_diameter_with(v as usize, &samples, params, eps, scratch, |p, d, e| {
+                        self.bvh.closest_exit(p, d, e)
+                    })
                 })
                 .collect();
             for (&v, (d, m)) in block.iter().zip(out) {
