@@ -1,9 +1,8 @@
 //! Mesh-graph helpers shared by the extraction methods: vertex areas, bounded Dijkstra,
 //! connected parts of vertex subsets, k-means++, quantiles, a seeded generator.
 
-use crate::mesh::TriMesh;
+use crate::mesh::{NearestFirst, TriMesh};
 use glam::Vec3;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 /// Barycentric vertex areas (a third of every incident face's area).
@@ -19,21 +18,6 @@ pub fn vertex_areas(mesh: &TriMesh) -> Vec<f32> {
         }
     }
     a
-}
-
-/// A heap entry (distance, vertex) that `BinaryHeap` pops nearest first (ties: lower index).
-#[derive(PartialEq)]
-pub(crate) struct Item(pub(crate) f32, pub(crate) u32);
-impl Eq for Item {}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
 }
 
 /// Edge-path distances from `sources` (each with a start distance) over the mesh graph,
@@ -54,11 +38,11 @@ pub fn dijkstra(
     for &(s, d) in sources {
         if allowed.is_none_or(|a| a[s as usize]) && d < dist[s as usize] {
             dist[s as usize] = d;
-            heap.push(Item(d, s));
+            heap.push(NearestFirst(d, s));
         }
     }
     let mut out = Vec::new();
-    while let Some(Item(d, v)) = heap.pop() {
+    while let Some(NearestFirst(d, v)) = heap.pop() {
         if d > dist[v as usize] {
             continue;
         }
@@ -71,7 +55,7 @@ pub fn dijkstra(
             let nd = d + (mesh.position(w as usize) - p).length();
             if nd <= max_dist && nd < dist[w as usize] {
                 dist[w as usize] = nd;
-                heap.push(Item(nd, w));
+                heap.push(NearestFirst(nd, w));
             }
         }
     }

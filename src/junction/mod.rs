@@ -20,7 +20,7 @@
 //! [`Junction::loop_points`].
 
 mod cut_model;
-pub(crate) mod graph;
+mod graph;
 pub mod improved;
 pub mod paper;
 mod skeleton;

@@ -18,8 +18,7 @@
 //! from [`CreaseParams::sources`] vertices spread along the seam; the cheapest one is kept.
 
 use super::{Polyline, Site};
-use crate::junction::graph::Item;
-use crate::mesh::TriMesh;
+use crate::mesh::{NearestFirst, TriMesh};
 use glam::Vec3;
 use std::collections::BinaryHeap;
 use std::f32::consts::{PI, TAU};
@@ -164,8 +163,8 @@ pub fn crease_loop(
         let target = s as usize + m;
         let mut heap = BinaryHeap::new();
         dist[s as usize] = 0.0;
-        heap.push(Item(0.0, s));
-        while let Some(Item(d, x)) = heap.pop() {
+        heap.push(NearestFirst(0.0, s));
+        while let Some(NearestFirst(d, x)) = heap.pop() {
             let x = x as usize;
             if d > dist[x] {
                 continue;
@@ -184,7 +183,7 @@ pub fn crease_loop(
                 if nd < dist[y] {
                     dist[y] = nd;
                     prev[y] = x as u32;
-                    heap.push(Item(nd, y as u32));
+                    heap.push(NearestFirst(nd, y as u32));
                 }
             }
         }

@@ -15,6 +15,7 @@ mod io;
 mod topology;
 
 pub use io::read_mesh;
+pub(crate) use topology::NearestFirst;
 pub use topology::{EdgeInfo, VertexAdjacency};
 
 use crate::error::{JuncturaError, Result};

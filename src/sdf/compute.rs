@@ -180,7 +180,8 @@ impl<'m> SdfContext<'m> {
 pub(crate) enum RayCode {
     /// The crate's own target (x86-64-v1 for the wheels).
     Portable,
-    /// Compiled for x86-64-v3: the same bits, about 8 % faster on the teddy.
+    /// Compiled for x86-64-v3: the same bits, about 9 % faster on the teddy (scratch A/B,
+    /// `docs/benchmarks.md`).
     #[cfg(target_arch = "x86_64")]
     X86_64V3,
 }
