@@ -173,7 +173,10 @@ def analyze(
             however coarse, bends mostly outward). diagnostics["denoise_passes"] says how
             many ran (the shape radius and the loops are then those of the smoothed
             surface); diagnostics["roughness"] and ["concave_share"] give the input's
-            measures. False never smooths.
+            measures, and diagnostics["noise_removed"] how far the smoothing moved the
+            vertices (RMS over the bounding-box diagonal, about the noise's sigma; 0 when
+            nothing was smoothed). On a smoothed mesh a cut is trusted less the closer its
+            radius is to that amplitude. False never smooths.
         progress: called as progress(fraction, stage) from the calling thread while it runs.
         cancel: a CancelToken; cancel() from another thread stops the run with JuncturaError.
     Raises:

@@ -2,7 +2,12 @@
 //! features and its agreement with each human segmentation, one JSON line per model: the
 //! input of `scripts/fit_cut_model.py` (`make fit-cuts`).
 //!
-//! `cargo run --release --example cut_candidates -- <psb dir> <out.jsonl> [category ...]`
+//! `cargo run --release --example cut_candidates -- <psb dir> <out.jsonl> [--noise S --seed N] [category ...]`
+//!
+//! With `--noise S`, every mesh first gets Gaussian noise along its normals of standard
+//! deviation S × its bounding-box diagonal (seed N; pick one other than the evaluation's,
+//! so that the fit does not see the noise it is scored on) and is smoothed as `analyze`
+//! smooths it; each line then records the noise amplitude the smoothing removed.
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "a development tool: a panic is a failure")]
 use junctura::TriMesh;
 use junctura::eval::{ModelTruth, PointSet, Psb, resample_loop, symmetric_mean_distance};
@@ -15,16 +20,38 @@ use std::io::Write;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let [psb_dir, out, categories @ ..] = args.as_slice() else {
-        eprintln!("usage: cut_candidates <psb dir> <out.jsonl> [category ...]");
+    let [psb_dir, out, rest @ ..] = args.as_slice() else {
+        eprintln!("usage: cut_candidates <psb dir> <out.jsonl> [--noise S --seed N] [category ...]");
         std::process::exit(2);
+    };
+    let (noise, seed, categories) = match rest {
+        [flag, s, seed_flag, n, categories @ ..] if flag == "--noise" && seed_flag == "--seed" => {
+            (s.parse::<f32>().expect("a noise fraction"), n.parse::<u64>().expect("a seed"), categories)
+        }
+        _ => (0.0, 0, rest),
     };
     let psb = Psb::open(psb_dir).expect("a PSB folder");
     let mut file = std::io::BufWriter::new(std::fs::File::create(out).expect("the output file"));
     for entry in psb.select(categories).expect("known categories") {
         let model = psb.load(entry.id).unwrap();
         let truth = ModelTruth::new(&model).unwrap();
-        let mesh = TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
+        let mut mesh = TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
+        let mut removed = 0.0;
+        if noise > 0.0 {
+            let s = noise * mesh.bbox_diagonal();
+            let mut rng = junctura::junction::Rng::new(seed);
+            let moved =
+                (0..mesh.vertex_count()).map(|i| (mesh.position(i) + mesh.normal(i) * (s * rng.normal())).to_array());
+            let noisy = TriMesh::new(moved.collect(), model.triangles.clone()).unwrap();
+            let d = junctura::mesh::denoise::denoise(
+                &noisy,
+                junctura::mesh::denoise::MAX_PASSES,
+                &junctura::progress::Silent,
+            )
+            .unwrap();
+            removed = d.removed;
+            mesh = d.mesh.unwrap_or(noisy);
+        }
         let f = compute_shape_radius(&mesh, &SdfParams::default()).unwrap().radius_per_vertex;
         let d = junctura_descriptor(&mesh, &f, 20).unwrap();
         let diagonal = mesh.bbox_diagonal();
@@ -69,6 +96,8 @@ fn main() {
             "duplicate": CUT_DUPLICATE,
             "joint_bend_score": JOINT_BEND_SCORE,
             "cuts": counts,
+            "noise": noise,
+            "removed": removed,
             "cands": rows,
         });
         writeln!(file, "{line}").unwrap();

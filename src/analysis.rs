@@ -2,7 +2,8 @@
 //!
 //! [`analyze`] is the convenience entry point behind `junctura.analyze` and the CLI; every
 //! stage is also public on its own ([`crate::sdf`], [`crate::descriptor`],
-//! [`crate::junction`]), and [`extract_from_fields`] reruns only the extraction.
+//! [`crate::junction`]); the Python `extract_junctions` reruns only the extraction, on the
+//! surface [`analysed_mesh`] gives.
 
 use crate::baselines::{mean_curvature, mesh_saliency};
 use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with};
@@ -168,11 +169,15 @@ pub struct DenoiseInfo {
     pub roughness: f32,
     /// The input's [`crate::mesh::denoise::concave_share`], NaN when not measured.
     pub concave_share: f32,
+    /// How far the smoothing moved the vertices ([`crate::mesh::denoise::Denoised::removed`]:
+    /// RMS over the bounding-box diagonal, about the noise's σ); 0 when nothing was smoothed.
+    pub removed: f32,
 }
 
 impl DenoiseInfo {
     /// Nothing measured, nothing smoothed (`Denoise::Off`, or the paper's method).
-    pub const NOT_MEASURED: DenoiseInfo = DenoiseInfo { passes: 0, roughness: f32::NAN, concave_share: f32::NAN };
+    pub const NOT_MEASURED: DenoiseInfo =
+        DenoiseInfo { passes: 0, roughness: f32::NAN, concave_share: f32::NAN, removed: 0.0 };
 
     /// Whether the mesh was measured at all.
     pub fn measured(&self) -> bool {
@@ -180,11 +185,12 @@ impl DenoiseInfo {
     }
 
     /// The diagnostics entries the Python API reports.
-    pub fn entries(&self) -> [(&'static str, f64); 3] {
+    pub fn entries(&self) -> [(&'static str, f64); 4] {
         [
             ("denoise_passes", self.passes as f64),
             ("roughness", f64::from(self.roughness)),
             ("concave_share", f64::from(self.concave_share)),
+            ("noise_removed", f64::from(self.removed)),
         ]
     }
 }
@@ -206,7 +212,10 @@ pub fn analysed_mesh(
         return Ok((None, DenoiseInfo::NOT_MEASURED));
     }
     let d = crate::mesh::denoise::denoise(mesh, crate::mesh::denoise::MAX_PASSES, monitor)?;
-    Ok((d.mesh, DenoiseInfo { passes: d.passes, roughness: d.roughness.0, concave_share: d.concave_share }))
+    Ok((
+        d.mesh,
+        DenoiseInfo { passes: d.passes, roughness: d.roughness.0, concave_share: d.concave_share, removed: d.removed },
+    ))
 }
 
 /// Shape radius, descriptor and junctions of a mesh.
@@ -282,8 +291,10 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     timings.push(("descriptor", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.92, "junctions")?;
     let t0 = Instant::now();
+    // The extraction is told how much noise was smoothed off (none for a clean mesh).
+    let extract = ExtractParams { removed_noise: denoise.removed, ..params.extract };
     let extraction =
-        extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &params.extract, smoothed_log.as_deref())?;
+        extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &extract, smoothed_log.as_deref())?;
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 1.0, "done")?;
     Ok(Analysis {

@@ -440,6 +440,7 @@ fn extract_params(
         threshold_quantile: threshold_quantile as f32,
         junction_count,
         method: method.parse()?,
+        removed_noise: 0.0,
     };
     p.validate()?;
     Ok(p)
@@ -533,6 +534,7 @@ fn extract_junctions<'py>(
             timings.push(("seconds_denoise", t0.elapsed().as_secs_f64()));
         }
         let t0 = std::time::Instant::now();
+        let params = crate::junction::ExtractParams { removed_noise: info.removed, ..params };
         let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&mesh), &f, &d, &params)?;
         timings.push(("seconds_junctions", t0.elapsed().as_secs_f64()));
         Ok((e, info, timings))

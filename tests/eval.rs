@@ -463,3 +463,44 @@ fn psb_crease_loops_move_toward_human_cuts() {
     assert!(pairs > 100, "{pairs} candidates near a human cut");
     assert!(crease < 0.95 * planar, "crease loops {crease:.3} against planar sections {planar:.3} cut radii");
 }
+
+/// Under noise, the extraction is told how much was smoothed off (`removed_noise`): on
+/// octopus and ant models with noise of σ = 5 % of the diagonal along the normals (the
+/// evaluation's `--noise 0.05`, another seed), `analyze` keeps fewer loops and a higher F1
+/// than the same extraction, on the same smoothed surface and fields, scoring every cut as
+/// on a clean mesh (the bumps the noise leaves along thin limbs pass for junctions there).
+#[test]
+fn psb_noise_aware_scores_drop_false_loops() {
+    use junctura::analysis::{AnalyzeParams, Denoise, analysed_mesh, analyze};
+    use junctura::junction::{ExtractParams, Method, Rng, extract_junctions};
+    let Some(psb) = shared_psb() else { return };
+    let (mut aware, mut blind) = ([0.0; 3], [0.0; 3]);
+    for id in [85, 121, 127] {
+        let model = psb.load(id).unwrap();
+        let truth = ModelTruth::new(&model).unwrap();
+        let clean = junctura::TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
+        let s = 0.05 * clean.bbox_diagonal();
+        let mut rng = Rng::new(11);
+        let moved =
+            (0..clean.vertex_count()).map(|i| (clean.position(i) + clean.normal(i) * (s * rng.normal())).to_array());
+        let noisy = junctura::TriMesh::new(moved.collect(), model.triangles.clone()).unwrap();
+        let a = analyze(&noisy, &AnalyzeParams::new(), &junctura::progress::Silent).unwrap();
+        assert!(a.denoise.passes > 0 && (0.03..0.07).contains(&a.denoise.removed), "model {id}: {:?}", a.denoise);
+        let (smoothed, _) =
+            analysed_mesh(&noisy, Method::Junctura, Denoise::Auto, &junctura::progress::Silent).unwrap();
+        let b =
+            extract_junctions(smoothed.as_ref().unwrap(), &a.shape_radius, &a.descriptor, &ExtractParams::default())
+                .unwrap();
+        for (acc, e) in [(&mut aware, &a.extraction), (&mut blind, &b)] {
+            let loops: Vec<Vec<[f32; 3]>> = e.junctions.iter().map(|j| j.loop_points.clone()).collect();
+            let score = truth.score_loops(&loops, 0.0).unwrap();
+            acc[0] += score.matched;
+            acc[1] += score.cuts;
+            acc[2] += score.loops;
+        }
+    }
+    let f1 = |[m, c, n]: [f64; 3]| 2.0 * m / (c + n);
+    println!("noise-aware: {aware:?} F1 {:.3}; scored as clean: {blind:?} F1 {:.3}", f1(aware), f1(blind));
+    assert!(aware[2] < 0.8 * blind[2], "loops {} against {}", aware[2], blind[2]);
+    assert!(f1(aware) > f1(blind) + 0.05, "F1 {:.3} against {:.3}", f1(aware), f1(blind));
+}

@@ -289,7 +289,7 @@ fn evaluate(
         },
         k_neighbors: a.k_neighbors,
         descriptor: descriptor.parse::<DescriptorKind>()?,
-        extract: ExtractParams { threshold_quantile, junction_count: None, method: method.parse::<Method>()? },
+        extract: ExtractParams { threshold_quantile, method: method.parse::<Method>()?, ..ExtractParams::default() },
         denoise,
     };
     if !(0.0..1.0).contains(&noise) {

@@ -642,10 +642,25 @@ pub fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; FEATURES] {
     ]
 }
 
-/// The predicted fraction of people who cut at a candidate ([`super::cut_model`]), raised to
-/// [`JOINT_BEND_SCORE`] for joint bends.
+/// On a smoothed noisy mesh, a cut's score is lowered by this much per unit of the noise
+/// amplitude removed over the cut's radius (at most [`NOISE_PENALTY_MAX`]): the classifier
+/// was fitted on clean meshes, and on a smoothed one the bumps left along a limb thinner
+/// than the noise look like junctions to it (`docs/quality-log.md`).
 #[doc(hidden)]
-pub fn cut_score(c: &CandidateCut, diagonal: f32) -> f32 {
+pub const NOISE_PENALTY: f32 = 0.1;
+/// The most [`NOISE_PENALTY`] takes off a score.
+#[doc(hidden)]
+pub const NOISE_PENALTY_MAX: f32 = 0.5;
+
+/// The predicted fraction of people who cut at a candidate ([`super::cut_model`]).
+///
+/// On a clean mesh (`removed_noise` 0) joint bends are raised to [`JOINT_BEND_SCORE`]. On a
+/// mesh smoothed of noise of RMS amplitude `removed_noise` × `diagonal`
+/// ([`crate::mesh::denoise::Denoised::removed`]) they are not (the skeleton of such a mesh
+/// bends wherever the noise left a bump), and the prediction is lowered by
+/// [`NOISE_PENALTY`] × the amplitude over the cut's radius.
+#[doc(hidden)]
+pub fn cut_score(c: &CandidateCut, diagonal: f32, removed_noise: f32) -> f32 {
     let x = cut_features(c, diagonal);
     let p = super::cut_model::ROOTS.iter().fold(super::cut_model::BASE, |acc, &root| {
         let mut i = root as usize;
@@ -657,7 +672,13 @@ pub fn cut_score(c: &CandidateCut, diagonal: f32) -> f32 {
             i = if x[feature as usize] <= threshold { left } else { right } as usize;
         }
     });
-    if is_joint_bend(c) { p.max(JOINT_BEND_SCORE) } else { p }
+    if removed_noise > 0.0 {
+        p - (NOISE_PENALTY * removed_noise * diagonal / c.radius).min(NOISE_PENALTY_MAX)
+    } else if is_joint_bend(c) {
+        p.max(JOINT_BEND_SCORE)
+    } else {
+        p
+    }
 }
 
 /// A skeleton bend kept as a joint whatever the classifier says: localised, and at least
@@ -718,7 +739,8 @@ pub(crate) fn extract(
     let floor = params.threshold_quantile.max(CANDIDATE_QUANTILE);
     let (candidates, grid, h) = candidates_and_grid(mesh, shape_radius, smoothed_log, descriptor, floor);
     let diagonal = mesh.bbox_diagonal();
-    let mut scored: Vec<(f32, CandidateCut)> = candidates.into_iter().map(|c| (cut_score(&c, diagonal), c)).collect();
+    let mut scored: Vec<(f32, CandidateCut)> =
+        candidates.into_iter().map(|c| (cut_score(&c, diagonal, params.removed_noise), c)).collect();
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
     let total = scored.len();
     let mut cuts: Vec<(f32, CandidateCut)> = Vec::new();

@@ -78,11 +78,18 @@ pub struct ExtractParams {
     pub junction_count: Option<usize>,
     /// Which method.
     pub method: Method,
+    /// The root-mean-square amplitude of the noise smoothed off the mesh before the
+    /// extraction, over its bounding-box diagonal
+    /// ([`crate::mesh::denoise::Denoised::removed`]); 0, the default, for a mesh analysed as
+    /// given. [`crate::analysis::analyze`] sets it. The junctura method trusts a cut less
+    /// the closer its radius is to this amplitude, and keeps no skeleton bend whatever its
+    /// classifier says on such a mesh ([`improved::cut_score`]); the paper's method ignores it.
+    pub removed_noise: f32,
 }
 
 impl Default for ExtractParams {
     fn default() -> Self {
-        ExtractParams { threshold_quantile: 0.5, junction_count: None, method: Method::Junctura }
+        ExtractParams { threshold_quantile: 0.5, junction_count: None, method: Method::Junctura, removed_noise: 0.0 }
     }
 }
 
@@ -94,6 +101,9 @@ impl ExtractParams {
     pub fn validate(&self) -> Result<()> {
         if !(0.0..1.0).contains(&self.threshold_quantile) {
             return Err(JuncturaError::invalid("threshold_quantile", self.threshold_quantile, "a quantile in [0, 1)"));
+        }
+        if !(self.removed_noise.is_finite() && self.removed_noise >= 0.0) {
+            return Err(JuncturaError::invalid("removed_noise", self.removed_noise, "a finite amplitude >= 0"));
         }
         if self.junction_count == Some(0) {
             return Err(JuncturaError::invalid("junction_count", 0, "a count >= 1, or None for automatic"));

@@ -159,6 +159,11 @@ pub struct Denoised {
     pub roughness: (f32, f32),
     /// The input's [`concave_share`].
     pub concave_share: f32,
+    /// How far the smoothing moved the vertices: the root mean square of their
+    /// displacements over the bounding-box diagonal (0 when the mesh was not smoothed). On a
+    /// noisy mesh it measures the noise: σ = 1 % / 5 % of the diagonal along the normals
+    /// gives 0.0095 / 0.047 on the PSB models.
+    pub removed: f32,
 }
 
 /// Smooths a noisy mesh, one rougher than [`ROUGH`] whose bending is more than
@@ -175,7 +180,7 @@ pub struct Denoised {
 pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Result<Denoised> {
     let (before, share) = bending(mesh, mesh.vertices(), mesh.vertex_normals());
     if before <= ROUGH || share <= NOISY_SHARE || max_passes == 0 {
-        return Ok(Denoised { mesh: None, passes: 0, roughness: (before, before), concave_share: share });
+        return Ok(Denoised { mesh: None, passes: 0, roughness: (before, before), concave_share: share, removed: 0.0 });
     }
     let mut positions = mesh.vertices().to_vec();
     let mut passes = 0;
@@ -198,8 +203,12 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Resu
         extra -= step;
     }
     after = bending_at(mesh, &positions).0;
+    let squares: f64 = (positions.iter().zip(mesh.vertices()))
+        .map(|(p, q)| f64::from(Vec3::from(*p).distance_squared(Vec3::from(*q))))
+        .sum();
+    let removed = ((squares / positions.len() as f64).sqrt() / f64::from(mesh.bbox_diagonal())) as f32;
     let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?;
-    Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after), concave_share: share })
+    Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after), concave_share: share, removed })
 }
 
 #[cfg(test)]
@@ -235,6 +244,7 @@ mod tests {
         let d = denoise(&clean, MAX_PASSES, &Silent).unwrap();
         assert!(d.mesh.is_none());
         assert_eq!(d.passes, 0);
+        assert_eq!(d.removed, 0.0);
     }
 
     #[test]
@@ -253,6 +263,10 @@ mod tests {
         let mean = (0..smoothed.vertex_count()).map(|i| smoothed.position(i).length()).sum::<f32>()
             / smoothed.vertex_count() as f32;
         assert!((mean - 1.0).abs() < 0.03, "mean radius {mean}");
+        // The vertices moved by about the noise's σ (the diagonal of the unit sphere's box
+        // is 2√3), a little more (they also slide along the surface).
+        let sigma = 0.06 / (2.0 * 3f32.sqrt());
+        assert!((0.8 * sigma..1.5 * sigma).contains(&d.removed), "removed {} for σ {sigma}", d.removed);
     }
 
     /// Low-poly models are rough (large angles between faces) but bend outward: not noise.

@@ -201,12 +201,16 @@ def test_a_noisy_mesh_is_smoothed_first_unless_asked_not_to():
     a = junctura.analyze(noisy, t)
     assert a.diagnostics["denoise_passes"] > 0 and a.diagnostics["roughness"] > 0.03
     assert a.diagnostics["concave_share"] > 0.4  # bumps fold both ways: noise
+    # The smoothing moved the vertices by about the noise (sigma 0.025 in each of 3 axes).
+    assert 0.3 < a.diagnostics["noise_removed"] * np.ptp(v, axis=0).dot(np.ptp(v, axis=0)) ** 0.5 / (0.025 * 3**0.5) < 1.5
+    assert clean.diagnostics["noise_removed"] == 0.0
     assert "denoise" in a.diagnostics["timings"]
     # The limb's junction is still found where it meets the body.
     assert any(abs(j.center[2] - 0.954) < 0.3 and np.hypot(j.center[0], j.center[1]) < 0.1 for j in a.junctions)
     # Re-extraction from analyze's fields smooths the same way and gives the same loops.
     b = junctura.extract_junctions(noisy, t, a.shape_radius, a.descriptor)
     assert b.diagnostics["denoise_passes"] == a.diagnostics["denoise_passes"]
+    assert b.diagnostics["noise_removed"] == a.diagnostics["noise_removed"]
     assert {"denoise", "junctions"} <= set(b.diagnostics["timings"])
     assert len(b.junctions) == len(a.junctions)
     for x, y in zip(a.junctions, b.junctions):
