@@ -112,7 +112,11 @@ def _summary(ob, outputs):
     text = f'found {n} junction{"s" if n != 1 else ""} on "{ob.name}"'
     passes = int(outputs.diagnostics.get("denoise_passes", 0))
     if passes:
-        text += f" (the mesh was noisy: analysed after {passes} smoothing passes, the object is unchanged)"
+        removed = 100.0 * float(outputs.diagnostics.get("noise_removed", 0.0))
+        text += (
+            f" (the mesh was noisy: analysed after {passes} smoothing passes, which moved the"
+            f" vertices by {removed:.1f}% of its size; the object is unchanged)"
+        )
     return text
 
 

@@ -312,7 +312,11 @@ fn evaluate(
         let passes = result.denoise.passes;
         let loops: Vec<Vec<[f32; 3]>> = result.extraction.junctions.into_iter().map(|j| j.loop_points).collect();
         let score = truth.score_loops(&loops, seconds)?;
-        let smoothed = if passes > 0 { format!("  smoothed {passes} passes") } else { String::new() };
+        let smoothed = if passes > 0 {
+            format!("  smoothed {passes} passes (moved {:.1} % of the diagonal)", 100.0 * result.denoise.removed)
+        } else {
+            String::new()
+        };
         eprintln!(
             "{:>4} {:<10} loops {:>2}  cuts {:>5.1}  matched {:>5.1}  {:.2}s{smoothed}",
             entry.id,

@@ -5,6 +5,8 @@ operator writes must be that call's output, carried to the right names, domains 
 spaces.
 """
 
+import types
+
 import bpy
 import numpy as np
 import pytest
@@ -453,12 +455,20 @@ def test_a_noisy_mesh_is_smoothed_and_reextracted_the_same_way(
     t = installed.mesh_io.read_triangles(me)
     a = core.analyze(noisy, t)
     assert a.diagnostics["denoise_passes"] > 0
+    # The smoothing moved the vertices by about the noise (1 % of the diagonal per axis).
+    assert 0.005 < a.diagnostics["noise_removed"] < 0.03
+    report = installed.operators._summary(
+        ob, types.SimpleNamespace(loops=a.junctions, diagnostics=a.diagnostics)
+    )
+    assert f"{a.diagnostics['denoise_passes']} smoothing passes" in report
+    assert f"{100 * a.diagnostics['noise_removed']:.1f}% of its size" in report
     np.testing.assert_array_equal(read_attr(me, "junctura_shape_radius"), a.shape_radius)
     assert bpy.ops.mesh.junctura_extract(threshold_quantile=0.7) == {"FINISHED"}
     b = core.extract_junctions(
         noisy, t, a.shape_radius, a.descriptor, threshold_quantile=0.7
     )
     assert b.diagnostics["denoise_passes"] == a.diagnostics["denoise_passes"]
+    assert b.diagnostics["noise_removed"] == a.diagnostics["noise_removed"]
     np.testing.assert_array_equal(
         read_attr(me, "junctura_junction", np.int32), b.junction_per_vertex
     )
