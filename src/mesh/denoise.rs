@@ -161,8 +161,9 @@ pub struct Denoised {
     pub concave_share: f32,
     /// How far the smoothing moved the vertices: the root mean square of their
     /// displacements over the bounding-box diagonal (0 when the mesh was not smoothed). On a
-    /// noisy mesh it measures the noise: σ = 1 % / 5 % of the diagonal along the normals
-    /// gives 0.0095 / 0.047 on the PSB models.
+    /// noisy mesh it follows the noise: σ = 1 % / 2.5 % / 5 % / 10 % of the diagonal along
+    /// the normals gives medians of 0.009 / 0.021 / 0.036 / 0.054 over the PSB models (the
+    /// larger the noise, the more of it the capped passes leave).
     pub removed: f32,
 }
 
