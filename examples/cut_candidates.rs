@@ -38,11 +38,7 @@ fn main() {
         let mut mesh = TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
         let mut removed = 0.0;
         if noise > 0.0 {
-            let s = noise * mesh.bbox_diagonal();
-            let mut rng = junctura::junction::Rng::new(seed);
-            let moved =
-                (0..mesh.vertex_count()).map(|i| (mesh.position(i) + mesh.normal(i) * (s * rng.normal())).to_array());
-            let noisy = TriMesh::new(moved.collect(), model.triangles.clone()).unwrap();
+            let noisy = junctura::mesh::denoise::with_normal_noise(&mesh, noise, seed).unwrap();
             let d = junctura::mesh::denoise::denoise(
                 &noisy,
                 junctura::mesh::denoise::MAX_PASSES,

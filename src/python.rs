@@ -440,7 +440,7 @@ fn extract_params(
         threshold_quantile: threshold_quantile as f32,
         junction_count,
         method: method.parse()?,
-        removed_noise: 0.0,
+        ..crate::junction::ExtractParams::default()
     };
     p.validate()?;
     Ok(p)

@@ -472,18 +472,14 @@ fn psb_crease_loops_move_toward_human_cuts() {
 #[test]
 fn psb_noise_aware_scores_drop_false_loops() {
     use junctura::analysis::{AnalyzeParams, Denoise, analysed_mesh, analyze};
-    use junctura::junction::{ExtractParams, Method, Rng, extract_junctions};
+    use junctura::junction::{ExtractParams, Method, extract_junctions};
     let Some(psb) = shared_psb() else { return };
     let (mut aware, mut blind) = ([0.0; 3], [0.0; 3]);
     for id in [85, 121, 127] {
         let model = psb.load(id).unwrap();
         let truth = ModelTruth::new(&model).unwrap();
         let clean = junctura::TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
-        let s = 0.05 * clean.bbox_diagonal();
-        let mut rng = Rng::new(11);
-        let moved =
-            (0..clean.vertex_count()).map(|i| (clean.position(i) + clean.normal(i) * (s * rng.normal())).to_array());
-        let noisy = junctura::TriMesh::new(moved.collect(), model.triangles.clone()).unwrap();
+        let noisy = junctura::mesh::denoise::with_normal_noise(&clean, 0.05, 11).unwrap();
         let a = analyze(&noisy, &AnalyzeParams::new(), &junctura::progress::Silent).unwrap();
         assert!(a.denoise.passes > 0 && (0.03..0.07).contains(&a.denoise.removed), "model {id}: {:?}", a.denoise);
         let (smoothed, _) =

@@ -229,15 +229,10 @@ fn a_noisy_figure_is_smoothed_and_its_limbs_found() {
     use junctura::analysis::Denoise;
     let fig = Figure::humanoid(0.3, 0.0);
     let (v, t) = fig.mesh(0.04);
-    let clean = TriMesh::new(v, t.clone()).unwrap();
+    let clean = TriMesh::new(v, t).unwrap();
     let params = AnalyzeParams::new();
     assert_eq!(analyze(&clean, &params, &Silent).unwrap().denoise.passes, 0, "the clean figure was smoothed");
-    let sigma = 0.01 * clean.bbox_diagonal();
-    let mut rng = junctura::junction::Rng::new(11);
-    let moved = (0..clean.vertex_count())
-        .map(|i| (clean.position(i) + clean.normal(i) * (sigma * rng.normal())).to_array())
-        .collect();
-    let noisy = TriMesh::new(moved, t).unwrap();
+    let noisy = junctura::mesh::denoise::with_normal_noise(&clean, 0.01, 11).unwrap();
     let a = analyze(&noisy, &params, &Silent).unwrap();
     assert!(
         a.denoise.passes > 0 && a.denoise.roughness > junctura::mesh::denoise::ROUGH,

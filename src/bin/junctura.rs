@@ -5,6 +5,7 @@ use junctura::analysis::{AnalyzeParams, Denoise, DescriptorKind, analyze as anal
 use junctura::descriptor::junction_descriptor;
 use junctura::eval::{LoopsFile, ModelLoops, ModelTruth, Psb, Table, human_agreement, score_loops_file};
 use junctura::junction::{ExtractParams, Method};
+use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
 use junctura::mesh::read_mesh;
 use junctura::sdf::{Aggregate, SdfContext, SdfParams};
 use junctura::{JuncturaError, TriMesh, progress::Silent};
@@ -256,15 +257,6 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
     Ok(())
 }
 
-/// Moves every vertex along its normal by Gaussian noise of standard deviation
-/// `sigma` × the bounding-box diagonal (fixed seed), [JASD] §4.2.
-fn add_noise(v: Vec<[f32; 3]>, t: Vec<[u32; 3]>, sigma: f32) -> Result<Vec<[f32; 3]>, JuncturaError> {
-    let mesh = TriMesh::new(v, t)?;
-    let s = sigma * mesh.bbox_diagonal();
-    let mut rng = junctura::junction::Rng::new(0x006e_6f69_7365);
-    Ok((0..mesh.vertex_count()).map(|i| (mesh.position(i) + mesh.normal(i) * (s * rng.normal())).to_array()).collect())
-}
-
 #[allow(clippy::too_many_arguments, reason = "one per CLI flag")]
 fn evaluate(
     psb_dir: &PathBuf,
@@ -300,13 +292,13 @@ fn evaluate(
     for entry in psb.select(categories)? {
         let model = psb.load(entry.id)?;
         let truth = ModelTruth::new(&model)?;
-        let v = if noise > 0.0 {
-            add_noise(model.vertices.clone(), model.triangles.clone(), noise)?
-        } else {
-            model.vertices.clone()
-        };
+        let mut mesh = TriMesh::new(model.vertices.clone(), model.triangles.clone())?;
+        if noise > 0.0 {
+            // [JASD] §4.2's perturbation, with the evaluation's fixed seed.
+            mesh = with_normal_noise(&mesh, noise, NOISE_SEED)?;
+        }
+        // The seconds are `analyze`'s.
         let t0 = Instant::now();
-        let mesh = TriMesh::new(v, model.triangles.clone())?;
         let result = analyze_mesh(&mesh, &params, &Silent)?;
         let seconds = t0.elapsed().as_secs_f64();
         let passes = result.denoise.passes;

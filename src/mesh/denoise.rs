@@ -147,6 +147,22 @@ pub fn taubin_smooth(mesh: &TriMesh, positions: &[[f32; 3]], passes: usize) -> V
     a.iter().map(Vec3::to_array).collect()
 }
 
+/// The seed of the evaluation's noise (`junctura evaluate --noise`).
+pub const NOISE_SEED: u64 = 0x006e_6f69_7365;
+
+/// A copy of `mesh` with every vertex moved along its normal by Gaussian noise of standard
+/// deviation `sigma` × the bounding-box diagonal, from the generator seeded with `seed`: the
+/// perturbation of [JASD] §4.2 that [`denoise`] undoes (the evaluation uses [`NOISE_SEED`]).
+///
+/// # Errors
+/// Those of [`TriMesh::new`] on the moved vertices (none for a finite `sigma`).
+pub fn with_normal_noise(mesh: &TriMesh, sigma: f32, seed: u64) -> Result<TriMesh> {
+    let s = sigma * mesh.bbox_diagonal();
+    let mut rng = crate::junction::Rng::new(seed);
+    let moved = (0..mesh.vertex_count()).map(|i| (mesh.position(i) + mesh.normal(i) * (s * rng.normal())).to_array());
+    TriMesh::new(moved.collect(), mesh.triangles().to_vec())
+}
+
 /// What [`denoise`] did.
 #[derive(Debug, Clone)]
 pub struct Denoised {
@@ -160,10 +176,9 @@ pub struct Denoised {
     /// The input's [`concave_share`].
     pub concave_share: f32,
     /// How far the smoothing moved the vertices: the root mean square of their
-    /// displacements over the bounding-box diagonal (0 when the mesh was not smoothed). On a
-    /// noisy mesh it follows the noise: σ = 1 % / 2.5 % / 5 % / 10 % of the diagonal along
-    /// the normals gives medians of 0.009 / 0.021 / 0.036 / 0.054 over the PSB models (the
-    /// larger the noise, the more of it the capped passes leave).
+    /// displacements over the smoothed mesh's bounding-box diagonal (0 when the mesh was not
+    /// smoothed). On a noisy mesh it measures the noise: σ = 1 % / 5 % / 10 % of the clean
+    /// diagonal along the normals gives medians of 0.0095 / 0.047 / 0.090 over the PSB models.
     pub removed: f32,
 }
 
@@ -207,8 +222,11 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Resu
     let squares: f64 = (positions.iter().zip(mesh.vertices()))
         .map(|(p, q)| f64::from(Vec3::from(*p).distance_squared(Vec3::from(*q))))
         .sum();
-    let removed = ((squares / positions.len() as f64).sqrt() / f64::from(mesh.bbox_diagonal())) as f32;
+    let count = positions.len() as f64;
     let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?;
+    // Over the smoothed mesh's diagonal, the mesh the analysis then measures (the noisy
+    // one's box is inflated by the noise: by a quarter to a third at σ = 5 %).
+    let removed = ((squares / count).sqrt() / f64::from(smoothed.bbox_diagonal())) as f32;
     Ok(Denoised { mesh: Some(smoothed), passes, roughness: (before, after), concave_share: share, removed })
 }
 
@@ -216,20 +234,16 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Resu
 #[allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 mod tests {
     use super::*;
-    use crate::junction::Rng;
     use crate::progress::Silent;
     use crate::shapes::icosphere;
 
     /// A unit icosphere with every vertex moved along its normal by Gaussian noise of
-    /// standard deviation `sigma`.
+    /// standard deviation `sigma` (absolute; the box diagonal of the unit sphere is 2√3).
     fn noisy_sphere(subdivisions: u32, sigma: f32) -> (TriMesh, TriMesh) {
         let (v, t) = icosphere(1.0, subdivisions, [0.0; 3]);
-        let clean = TriMesh::new(v, t.clone()).unwrap();
-        let mut rng = Rng::new(7);
-        let moved = (0..clean.vertex_count())
-            .map(|i| (clean.position(i) + clean.normal(i) * (sigma * rng.normal())).to_array())
-            .collect();
-        (clean, TriMesh::new(moved, t).unwrap())
+        let clean = TriMesh::new(v, t).unwrap();
+        let noisy = with_normal_noise(&clean, sigma / clean.bbox_diagonal(), 7).unwrap();
+        (clean, noisy)
     }
 
     /// Mean distance of the vertices from the unit sphere.

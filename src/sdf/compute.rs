@@ -190,12 +190,17 @@ impl RayCode {
     /// The fastest copy this CPU runs (the feature checks are cached by the standard library).
     pub(crate) fn best() -> Self {
         #[cfg(target_arch = "x86_64")]
-        if is_x86_feature_detected!("avx2")
+        // Every feature `vertex_diameter_bvh_v3` is compiled for.
+        if is_x86_feature_detected!("avx")
+            && is_x86_feature_detected!("avx2")
             && is_x86_feature_detected!("bmi1")
             && is_x86_feature_detected!("bmi2")
             && is_x86_feature_detected!("fma")
             && is_x86_feature_detected!("lzcnt")
             && is_x86_feature_detected!("popcnt")
+            && is_x86_feature_detected!("sse3")
+            && is_x86_feature_detected!("ssse3")
+            && is_x86_feature_detected!("sse4.1")
             && is_x86_feature_detected!("sse4.2")
         {
             return RayCode::X86_64V3;
