@@ -10,6 +10,7 @@ use glam::{UVec2, Vec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
+use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
@@ -21,6 +22,67 @@ use std::time::Duration;
 fn nudge_axis_aligned(d: Vec3) -> Vec3 {
     let fix = |c: f32| if c == 0.0 { 1e-20 } else { c };
     Vec3::new(fix(d.x), fix(d.y), fix(d.z))
+}
+
+/// Whether this CPU has every feature of x86-64-v3 that the fast copies of the ray loop
+/// ([`MeshBvh::closest_exit_avx2`], `SdfContext`'s) are compiled for (the checks are cached
+/// by the standard library).
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn has_x86_64_v3() -> bool {
+    is_x86_feature_detected!("avx")
+        && is_x86_feature_detected!("avx2")
+        && is_x86_feature_detected!("bmi1")
+        && is_x86_feature_detected!("bmi2")
+        && is_x86_feature_detected!("fma")
+        && is_x86_feature_detected!("lzcnt")
+        && is_x86_feature_detected!("popcnt")
+        && is_x86_feature_detected!("sse3")
+        && is_x86_feature_detected!("ssse3")
+        && is_x86_feature_detected!("sse4.1")
+        && is_x86_feature_detected!("sse4.2")
+}
+
+/// obvhs's lower bound on a child box's entry distance (`cwbvh::node::EPSILON`, private
+/// there; `child_hits_match_obvhs` checks that the two node tests agree).
+#[cfg(target_arch = "x86_64")]
+const NODE_EPSILON: f32 = 0.0001;
+
+/// Which of a node's eight children the ray's box test hits, in the bit layout of obvhs's
+/// `CwBvhNode::intersect_ray`, with the same operations on every child (a multiply and an
+/// add, not fused; the same max and min, in the same order), so the same hits bit for bit.
+/// obvhs tests four children at a time and converts each quantised plane from a byte on its
+/// own; with AVX2 all eight are converted and tested at once.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2")]
+#[inline]
+fn child_hits_avx2(node: &CwBvhNode, ray: &Ray, oct_inv4: u32) -> u32 {
+    use std::arch::x86_64::{
+        _CMP_LE_OS, _mm_cvtsi64_si128, _mm256_add_ps, _mm256_cmp_ps, _mm256_cvtepi32_ps, _mm256_cvtepu8_epi32,
+        _mm256_max_ps, _mm256_min_ps, _mm256_movemask_ps, _mm256_mul_ps, _mm256_set1_ps,
+    };
+    let inv = node.compute_extent() * ray.inv_direction;
+    let orig = (Vec3A::from(node.p) - ray.origin) * ray.inv_direction;
+    // The eight children's planes along one axis, near and far for the ray's direction.
+    let planes = |lo: &[u8; 8], hi: &[u8; 8], negative: bool, inv: f32, orig: f32| {
+        let (near, far) = if negative { (hi, lo) } else { (lo, hi) };
+        let q = |b: &[u8; 8]| _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_cvtsi64_si128(i64::from_le_bytes(*b))));
+        let (inv, orig) = (_mm256_set1_ps(inv), _mm256_set1_ps(orig));
+        (_mm256_add_ps(_mm256_mul_ps(q(near), inv), orig), _mm256_add_ps(_mm256_mul_ps(q(far), inv), orig))
+    };
+    let (x0, x1) = planes(&node.child_min_x, &node.child_max_x, ray.direction.x < 0.0, inv.x, orig.x);
+    let (y0, y1) = planes(&node.child_min_y, &node.child_max_y, ray.direction.y < 0.0, inv.y, orig.y);
+    let (z0, z1) = planes(&node.child_min_z, &node.child_max_z, ray.direction.z < 0.0, inv.z, orig.z);
+    let t0 = _mm256_max_ps(_mm256_max_ps(x0, _mm256_max_ps(y0, z0)), _mm256_set1_ps(NODE_EPSILON));
+    let t1 = _mm256_min_ps(_mm256_min_ps(x1, _mm256_min_ps(y1, z1)), _mm256_set1_ps(ray.tmax));
+    let mut mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OS>(t0, t1)) as u32;
+    let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
+    let mut hits = 0;
+    while mask != 0 {
+        let shift = 8 * mask.trailing_zeros();
+        hits |= (((child_bits8 >> shift) as u32) & 0xff) << (((bit_index8 >> shift) as u32) & 0xff);
+        mask &= mask - 1;
+    }
+    hits
 }
 
 /// A BVH over a mesh's non-degenerate faces, with triangles stored in BVH order.
@@ -65,6 +127,31 @@ impl MeshBvh {
     /// the whole traversal compiled with them.
     #[inline(always)]
     pub fn closest_exit(&self, origin: Vec3, dir: Vec3, tmin: f32) -> Option<Hit> {
+        self.closest_exit_by(origin, dir, tmin, |node, ray, oct_inv4| node.intersect_ray(ray, oct_inv4))
+    }
+
+    /// [`MeshBvh::closest_exit`] with the node test of [`child_hits_avx2`] (the same hits, bit
+    /// for bit): for callers compiled for x86-64-v3.
+    ///
+    /// # Safety
+    /// The CPU must have every x86-64-v3 feature ([`has_x86_64_v3`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,bmi1,bmi2,fma,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2")]
+    #[inline]
+    pub(crate) fn closest_exit_avx2(&self, origin: Vec3, dir: Vec3, tmin: f32) -> Option<Hit> {
+        self.closest_exit_by(origin, dir, tmin, |node, ray, oct_inv4| child_hits_avx2(node, ray, oct_inv4))
+    }
+
+    /// The traversal of [`MeshBvh::closest_exit`] with a given node test (which children of a
+    /// node the ray hits, as obvhs's `CwBvhNode::intersect_ray` reports them).
+    #[inline(always)]
+    fn closest_exit_by(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        tmin: f32,
+        node_hits: impl Fn(&CwBvhNode, &Ray, u32) -> u32,
+    ) -> Option<Hit> {
         let d = Vec3A::from(nudge_axis_aligned(dir));
         let mut ray = Ray::new(origin.into(), d, tmin, f32::INFINITY);
         let mut hit = RayHit::none();
@@ -75,7 +162,7 @@ impl MeshBvh {
         // culled here, inside the traversal.
         let mut state = self.bvh.new_traversal(d);
         let mut node;
-        obvhs::traverse!(self.bvh, node, state, node.intersect_ray(&ray, state.oct_inv4), {
+        obvhs::traverse!(self.bvh, node, state, node_hits(node, &ray, state.oct_inv4), {
             let slot = state.primitive_id as usize;
             let t = &tris[slot];
             let t = if t.ng.dot(d) >= 0.0 { f32::INFINITY } else { t.intersect(&ray) };
@@ -108,5 +195,61 @@ impl MeshBvh {
     /// Number of triangles in the BVH.
     pub fn triangle_count(&self) -> usize {
         self.tris.len()
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+mod tests {
+    use super::*;
+    use crate::junction::Rng;
+
+    fn random_unit(rng: &mut Rng) -> Vec3 {
+        Vec3::new(rng.normal(), rng.normal(), rng.normal()).normalize_or(Vec3::X)
+    }
+
+    /// The AVX2 node test reports the same children as obvhs's, bit for bit, for every node
+    /// and rays from inside and outside the mesh, with finite and infinite `tmax`, axis-aligned
+    /// directions included; and the two traversals find the same hits.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn child_hits_match_obvhs() {
+        if !has_x86_64_v3() {
+            println!("this CPU has no x86-64-v3: nothing to compare");
+            return;
+        }
+        let (v, t) = crate::shapes::body_with_limb(1.0, 0.3, 2.5, 60, 24);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let bvh = MeshBvh::new(&mesh);
+        let (lo, hi) = mesh.bbox();
+        let mut rng = Rng::new(3);
+        let (mut nonzero, mut hits) = (0usize, 0usize);
+        for k in 0..3000 {
+            let o = lo - 0.2 * (hi - lo) + 1.4 * (hi - lo) * Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+            let d = match k % 10 {
+                0 => Vec3::X,
+                1 => -Vec3::Z,
+                _ => random_unit(&mut rng),
+            };
+            let tmax = if k % 3 == 0 { f32::INFINITY } else { 3.0 * rng.next_f32() };
+            let dn = Vec3A::from(nudge_axis_aligned(d));
+            let ray = Ray::new(o.into(), dn, 1e-4, tmax);
+            let oct_inv4 = bvh.bvh.new_traversal(dn).oct_inv4;
+            for node in &bvh.bvh.nodes {
+                let want = node.intersect_ray(&ray, oct_inv4);
+                // SAFETY: every x86-64-v3 feature, AVX and AVX2 among them, was detected above.
+                #[allow(unsafe_code, reason = "calling a function compiled for CPU features checked at run time")]
+                let got = unsafe { child_hits_avx2(node, &ray, oct_inv4) };
+                assert_eq!(want, got, "ray {k}: {node:?}");
+                nonzero += usize::from(want != 0);
+            }
+            let portable = bvh.closest_exit(o, d, 1e-4);
+            // SAFETY: as above.
+            #[allow(unsafe_code, reason = "calling a function compiled for CPU features checked at run time")]
+            let fast = unsafe { bvh.closest_exit_avx2(o, d, 1e-4) };
+            assert_eq!(portable, fast, "ray {k}");
+            hits += usize::from(portable.is_some());
+        }
+        assert!(nonzero > 3000 && hits > 500, "the rays should meet the mesh: {nonzero} node hits, {hits} exits");
     }
 }

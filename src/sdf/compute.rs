@@ -89,8 +89,9 @@ impl<'m> SdfContext<'m> {
     }
 
     /// The BVH diameter estimate of vertex `v` ([`SdfContext::vertex_diameter_with`] with
-    /// [`MeshBvh::closest_exit`]) compiled for x86-64-v3 (AVX2, BMI, FMA), the ray
-    /// traversal inlined: the same operations in the same order, so the same bits (no
+    /// [`MeshBvh::closest_exit_avx2`], the traversal of [`MeshBvh::closest_exit`] with all
+    /// eight children of a node tested at once) compiled for x86-64-v3 (AVX2, BMI, FMA), the
+    /// ray traversal inlined: the same operations in the same order, so the same bits (no
     /// operation is fused: Rust never contracts a multiply and an add, and glam picks its
     /// fused paths at compile time for the whole crate, where FMA is off); only the
     /// instructions differ. [`SdfContext::compute`] calls it where the CPU has them.
@@ -104,7 +105,7 @@ impl<'m> SdfContext<'m> {
         eps: f32,
         scratch: &mut Vec<(f32, f32)>,
     ) -> (Option<f32>, u32) {
-        self.vertex_diameter_with(v, samples, params, eps, scratch, |p, d, e| self.bvh.closest_exit(p, d, e))
+        self.vertex_diameter_with(v, samples, params, eps, scratch, |p, d, e| self.bvh.closest_exit_avx2(p, d, e))
     }
 
     /// The shape radius of one vertex from the same rays as [`SdfContext::compute`], each
@@ -180,8 +181,9 @@ impl<'m> SdfContext<'m> {
 pub(crate) enum RayCode {
     /// The crate's own target (x86-64-v1 for the wheels).
     Portable,
-    /// Compiled for x86-64-v3: the same bits, about 9 % faster on the teddy (scratch A/B,
-    /// `docs/benchmarks.md`).
+    /// Compiled for x86-64-v3, with the AVX2 node test of [`MeshBvh::closest_exit_avx2`]:
+    /// the same bits, about 25 % faster on the teddy than the portable copy (9 % from the
+    /// features, then 15-20 % from the node test; scratch A/Bs, `docs/benchmarks.md`).
     #[cfg(target_arch = "x86_64")]
     X86_64V3,
 }
@@ -191,18 +193,7 @@ impl RayCode {
     pub(crate) fn best() -> Self {
         #[cfg(target_arch = "x86_64")]
         // Every feature `vertex_diameter_bvh_v3` is compiled for.
-        if is_x86_feature_detected!("avx")
-            && is_x86_feature_detected!("avx2")
-            && is_x86_feature_detected!("bmi1")
-            && is_x86_feature_detected!("bmi2")
-            && is_x86_feature_detected!("fma")
-            && is_x86_feature_detected!("lzcnt")
-            && is_x86_feature_detected!("popcnt")
-            && is_x86_feature_detected!("sse3")
-            && is_x86_feature_detected!("ssse3")
-            && is_x86_feature_detected!("sse4.1")
-            && is_x86_feature_detected!("sse4.2")
-        {
+        if crate::bvh::has_x86_64_v3() {
             return RayCode::X86_64V3;
         }
         RayCode::Portable
