@@ -38,15 +38,14 @@ fn main() {
         let mut mesh = TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
         let mut removed = 0.0;
         if noise > 0.0 {
+            use junctura::analysis::{Denoise, analysed_mesh};
             let noisy = junctura::mesh::denoise::with_normal_noise(&mesh, noise, seed).unwrap();
-            let d = junctura::mesh::denoise::denoise(
-                &noisy,
-                junctura::mesh::denoise::MAX_PASSES,
-                &junctura::progress::Silent,
-            )
-            .unwrap();
-            removed = d.removed;
-            mesh = d.mesh.unwrap_or(noisy);
+            // The surface `analyze` would measure.
+            let (smoothed, info) =
+                analysed_mesh(&noisy, junctura::junction::Method::Junctura, Denoise::Auto, &junctura::progress::Silent)
+                    .unwrap();
+            removed = info.removed;
+            mesh = smoothed.unwrap_or(noisy);
         }
         let f = compute_shape_radius(&mesh, &SdfParams::default()).unwrap().radius_per_vertex;
         let d = junctura_descriptor(&mesh, &f, 20).unwrap();
