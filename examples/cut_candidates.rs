@@ -12,8 +12,8 @@
 use junctura::TriMesh;
 use junctura::eval::{ModelTruth, PointSet, Psb, resample_loop, symmetric_mean_distance};
 use junctura::junction::improved::{
-    CANDIDATE_QUANTILE, CUT_DUPLICATE, CUT_THRESHOLD, JOINT_BEND_SCORE, candidate_cuts, cut_features, handle_loop,
-    is_joint_bend, junctura_descriptor,
+    CANDIDATE_QUANTILE, CUT_DUPLICATE, CUT_THRESHOLD, JOINT_BEND_SCORE, STEP_SCORE, candidate_cuts, cut_features,
+    handle_loop, is_joint_bend, junctura_descriptor,
 };
 use junctura::sdf::{SdfParams, compute_shape_radius};
 use std::io::Write;
@@ -90,6 +90,7 @@ fn main() {
             "threshold": CUT_THRESHOLD,
             "duplicate": CUT_DUPLICATE,
             "joint_bend_score": JOINT_BEND_SCORE,
+            "step_score": STEP_SCORE,
             "cuts": counts,
             "noise": noise,
             "removed": removed,

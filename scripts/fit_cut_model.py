@@ -4,7 +4,9 @@ Input: the JSON lines of `examples/cut_candidates.rs` (every candidate cut of ev
 its features, and per human segmentation the distance to the closest cut in cut radii).
 Label of a candidate: the fraction q of the model's segmentations with a cut within one cut
 radius (the protocol's admissibility). Model: gradient-boosted regression trees on q (one
-model for every category). Printed: an approximate F1 per category (distinct cuts matched,
+model for every category), fitted on every candidate but the skeleton steps, which the
+method scores by a rule (the dump's `step_score`; `STEP_SCORE` in
+`src/junction/improved.rs`). Printed: an approximate F1 per category (distinct cuts matched,
 no one-to-one conflicts) for the fitted model, and leave-one-category-out, where each
 category is scored by a model fitted on the seven others, the check that the classifier
 does not learn categories. Output: `src/junction/cut_model.rs`.
@@ -51,11 +53,19 @@ def select(m: dict, scores: np.ndarray) -> list[int]:
     return kept
 
 
-def approx_f1(models: list[dict], score) -> dict[str, float]:
+def method_score(m: dict, c: dict, score) -> float:
+    """A candidate's score as `cut_score` gives it on a clean mesh: the classifier's, joint
+    bends (`is_joint_bend`) at least `JOINT_BEND_SCORE`, steps `STEP_SCORE`."""
+    if c["kind"] == "Step":
+        return m["step_score"]
+    return max(score(c), m["joint_bend_score"]) if c["joint_bend"] else score(c)
+
+
+def approx_f1(models: list[dict], score, rules: bool = True) -> dict[str, float]:
+    """F1 per category of the selection by `score` (with the method's rules, or `score` alone)."""
     acc: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0, 0.0])
     for m in models:
-        # Joint bends (`is_joint_bend`) score at least `JOINT_BEND_SCORE`, as in `cut_score`.
-        s = np.array([max(score(c), m["joint_bend_score"]) if c["joint_bend"] else score(c) for c in m["cands"]])
+        s = np.array([method_score(m, c, score) if rules else score(c) for c in m["cands"]])
         chosen = [m["cands"][i] for i in select(m, s)] if len(s) else []
         matched = [len({c["best"][k] for c in chosen if c["dr"][k] <= 1.0}) for k in range(len(m["cuts"]))]
         a = acc[m["cat"]]
@@ -77,18 +87,23 @@ def f1(matched: float, cuts: float, loops: float) -> float:
     return 2 * r * p / (r + p) if r + p else 0.0
 
 
+def fitted(m: dict) -> list[dict]:
+    """The candidates the classifier scores (all but the rule-scored steps)."""
+    return [c for c in m["cands"] if c["kind"] != "Step"]
+
+
 def fit(models: list[dict]) -> GradientBoostingRegressor:
-    x = np.array([c["x"] for m in models for c in m["cands"]], dtype=np.float32)
-    y = np.array([c["q"] for m in models for c in m["cands"]])
+    x = np.array([c["x"] for m in models for c in fitted(m)], dtype=np.float32)
+    y = np.array([c["q"] for m in models for c in fitted(m)])
     return GradientBoostingRegressor(**TREES).fit(x, y)
 
 
 def scorer(model: GradientBoostingRegressor, models: list[dict]):
     cache = {}
     for m in models:
-        if m["cands"]:
-            pred = model.predict(np.array([c["x"] for c in m["cands"]], dtype=np.float32))
-            for c, p in zip(m["cands"], pred):
+        if fitted(m):
+            pred = model.predict(np.array([c["x"] for c in fitted(m)], dtype=np.float32))
+            for c, p in zip(fitted(m), pred):
                 cache[id(c)] = float(p)
     return lambda c: cache[id(c)]
 
@@ -151,7 +166,7 @@ def main() -> None:
     print(f"{len(models)} models, {n} candidates")
     print("| run | " + " | ".join(CATEGORIES) + " | all |")
     print("|---|" + "---|" * (len(CATEGORIES) + 1))
-    oracle = approx_f1(models, lambda c: 1.0 if c["q"] >= 0.5 else 0.0)
+    oracle = approx_f1(models, lambda c: 1.0 if c["q"] >= 0.5 else 0.0, rules=False)
     print(row("oracle (keep q >= 0.5)", oracle))
     model = fit(models)
     print(row("fitted on all", approx_f1(models, scorer(model, models))))
@@ -162,7 +177,7 @@ def main() -> None:
         test = [m for m in models if m["cat"] == cat]
         if train and test:
             s = scorer(fit(train), test)
-            held.update({id(c): s(c) for m in test for c in m["cands"]})
+            held.update({id(c): s(c) for m in test for c in fitted(m)})
     print(row("each category held out", approx_f1(models, lambda c: held[id(c)])))
     if args.out:
         args.out.write_text(rust(model, args.candidates))

@@ -13,10 +13,10 @@
 //!    are scanned and the cut is the first body-to-limb transition from the thick side
 //!    followed by [`STABLE_RUN`] rings (a section that is not a ring within 2 limb radii
 //!    counts as body), else where the perimeter drops most.
-//! 3. **Skeleton candidates** ([`super::skeleton`]): branch starts, necks (perimeter minima)
-//!    and bends of a level-set skeleton of the geodesic distance from an extremity, cut
-//!    orthogonally to the skeleton: the joints where the radius barely changes (elbows,
-//!    knees, wrists).
+//! 3. **Skeleton candidates** ([`super::skeleton`]): branch starts, necks (perimeter minima),
+//!    bends and steps of a level-set skeleton of the geodesic distance from an extremity,
+//!    cut orthogonally to the skeleton: the joints where the radius barely changes (elbows,
+//!    knees) and those where it changes with no narrowing (a wrist on a flat palm).
 //! 4. **Features** per candidate ([`cut_features`]): its size against the median shape radius
 //!    and the bounding box, the perimeters of the sections one and two loop radii to either
 //!    side, the curvature and descriptor along it, the area of the part it cuts off and
@@ -26,7 +26,8 @@
 //!    fraction of people who cut there; candidates above [`CUT_THRESHOLD`] are kept by
 //!    decreasing prediction, dropping those whose centre is within [`CUT_DUPLICATE`] loop
 //!    radii of a kept one. Localised skeleton bends are kept as joints (a rigger's elbow)
-//!    whatever the prediction.
+//!    whatever the prediction, and steps that cut off a large part fill the gaps the
+//!    kept cuts leave ([`STEP_SCORE`]).
 //! 6. **Loops** ([`handle_loop`]): each kept cut's section moves onto the crease near it
 //!    ([`crate::loops::crease_loop`]: the cheapest closed path along mesh edges around the
 //!    axis within one loop radius of the plane, concave edges cheap), where people cut; the
@@ -69,6 +70,8 @@ const SKELETON: SkeletonParams = SkeletonParams {
     neck_depth: 0.05,
     bend_window: 1.5,
     bend_angle: 0.35,
+    step_window: 1.0,
+    step_ratio: STEP_RATIO,
 };
 
 /// `passes` rounds of averaging every vertex with its one-ring (uniform weights).
@@ -354,6 +357,7 @@ pub enum CandidateKind {
     Neck,
     Bend,
     Branch,
+    Step,
 }
 
 /// A candidate cut and its measured features (development: see `docs/quality-log.md`).
@@ -536,6 +540,7 @@ fn candidates_and_grid(
                         skeleton::Kind::Branch => CandidateKind::Branch,
                         skeleton::Kind::Neck => CandidateKind::Neck,
                         skeleton::Kind::Bend => CandidateKind::Bend,
+                        skeleton::Kind::Step => CandidateKind::Step,
                     };
                     Some((kind, skeleton_cut(mesh, &grid, &c)?, c.axis, c.strength, c.wide_angle))
                 })
@@ -580,6 +585,7 @@ fn candidates_and_grid(
                 separates,
             }
         })
+        .filter(|c: &CandidateCut| c.kind != CandidateKind::Step || (c.separates && c.part_area >= STEP_PART))
         .collect();
     (cuts, grid, h)
 }
@@ -599,6 +605,20 @@ pub const JOINT_BEND_SCORE: f32 = 0.6;
 /// Candidates scoring below this are dropped.
 #[doc(hidden)]
 pub const CUT_THRESHOLD: f32 = 0.4;
+/// A skeleton step is a candidate where the perimeter changes by at least this factor
+/// across one ring radius either side, with no narrowing between (a forearm meeting a flat
+/// palm, where there is no peak, neck or branch).
+const STEP_RATIO: f32 = 1.5;
+/// Steps are kept only when they separate the mesh and cut off at least this share of its
+/// area: over the 80 development models, steps cutting off 13.5-30 % of the area match
+/// people at q 0.70 in seven categories, and those under 5 % at 0.02-0.20
+/// (`docs/quality-log.md`).
+const STEP_PART: f32 = 0.2;
+/// The score of such a step, in place of the classifier's (which was fitted without them):
+/// just above [`CUT_THRESHOLD`], so a step is kept only where no kept cut lies within
+/// [`CUT_DUPLICATE`] radii of it, and it suppresses hardly any candidate.
+#[doc(hidden)]
+pub const STEP_SCORE: f32 = CUT_THRESHOLD + 0.01;
 /// Kept cuts suppress candidates whose centre is within this many loop radii (1.5 with
 /// planar loops; 1.3-1.55 all score within 0.3 points with crease loops, 1.4 best:
 /// `docs/quality-log.md`).
@@ -652,7 +672,8 @@ pub const NOISE_PENALTY: f32 = 0.08;
 #[doc(hidden)]
 pub const NOISE_PENALTY_MAX: f32 = 0.5;
 
-/// The predicted fraction of people who cut at a candidate ([`super::cut_model`]).
+/// The predicted fraction of people who cut at a candidate ([`super::cut_model`]), or
+/// [`STEP_SCORE`] for a skeleton step.
 ///
 /// On a clean mesh (`removed_noise` 0) joint bends are raised to [`JOINT_BEND_SCORE`]. On a
 /// mesh smoothed of noise of RMS amplitude `removed_noise` × `diagonal`
@@ -662,16 +683,20 @@ pub const NOISE_PENALTY_MAX: f32 = 0.5;
 #[doc(hidden)]
 pub fn cut_score(c: &CandidateCut, diagonal: f32, removed_noise: f32) -> f32 {
     let x = cut_features(c, diagonal);
-    let p = super::cut_model::ROOTS.iter().fold(super::cut_model::BASE, |acc, &root| {
-        let mut i = root as usize;
-        loop {
-            let (feature, threshold, left, right, value) = super::cut_model::NODES[i];
-            if feature < 0 {
-                break acc + value;
+    let p = if c.kind == CandidateKind::Step {
+        STEP_SCORE
+    } else {
+        super::cut_model::ROOTS.iter().fold(super::cut_model::BASE, |acc, &root| {
+            let mut i = root as usize;
+            loop {
+                let (feature, threshold, left, right, value) = super::cut_model::NODES[i];
+                if feature < 0 {
+                    break acc + value;
+                }
+                i = if x[feature as usize] <= threshold { left } else { right } as usize;
             }
-            i = if x[feature as usize] <= threshold { left } else { right } as usize;
-        }
-    });
+        })
+    };
     if removed_noise > 0.0 {
         p - (NOISE_PENALTY * removed_noise * diagonal / c.radius).min(NOISE_PENALTY_MAX)
     } else if is_joint_bend(c) {

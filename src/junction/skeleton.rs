@@ -1,5 +1,5 @@
 //! A curve skeleton from level sets of the geodesic distance to an extremity, and the
-//! junction candidates it shows: branch points, narrowings and bends.
+//! junction candidates it shows: branch points, narrowings, bends and steps.
 //!
 //! The radius-variation peaks of [`super::improved`] miss joints where the radius barely
 //! changes (elbows, knees, wrists, necks; issue 5). This module gives a second source that
@@ -14,8 +14,10 @@
 //! 3. Each component is linked to the nearest component of the level below: a tree whose
 //!    nodes with two or more children are branch points.
 //! 4. Candidates: the start of every branch that leaves a branch point (limb attachments),
-//!    local minima of the perimeter along a chain (necks: wrists, knees, ankles), and bends
-//!    of the chain of centroids (elbows, knees).
+//!    local minima of the perimeter along a chain (necks: wrists, knees, ankles), bends
+//!    of the chain of centroids (elbows, knees), and steps, where the perimeter changes by
+//!    a large factor within about a ring radius with no narrowing between (a forearm
+//!    meeting a flat palm).
 //!
 //! Reference: \[Hilaga01\] M. Hilaga, Y. Shinagawa, T. Kohmura, T. L. Kunii, "Topology
 //! matching for fully automatic similarity estimation of 3D shapes", SIGGRAPH 2001,
@@ -27,6 +29,11 @@ use glam::Vec3;
 
 /// Level spacing in median shape radii.
 const LEVEL_STEP: f32 = 0.25;
+/// Step ratios (logarithms) within this of a run's highest count as tied.
+const STEP_TIE: f32 = 0.02;
+/// A step's narrow side goes on as a limb when the perimeter one more window along is at
+/// least this share of the perimeter at the step's window.
+const STEP_LIMB: f32 = 0.75;
 
 /// One component of one level set.
 #[derive(Debug, Clone)]
@@ -64,6 +71,9 @@ pub(crate) enum Kind {
     Neck,
     /// A bend of the chain of centroids.
     Bend,
+    /// A step of the perimeter along a chain (a wide part meeting a narrower one, with no
+    /// narrowing between them: a wrist on a flat palm).
+    Step,
 }
 
 /// The level-set tree of a mesh: nodes by level then by position, and the level step.
@@ -348,6 +358,46 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind
                 }
             }
         }
+        // Steps: the perimeter ratio across a window; one per run of nodes above the ratio,
+        // in the middle of the run's highest values (a sharp step gives the same ratio at
+        // every node whose window straddles it), and only where the narrow side goes on as
+        // a limb for another window (at a tip the perimeter falls to nothing).
+        if params.step_ratio > 1.0 {
+            let perimeter = |i: usize| nodes[chain[i]].perimeter;
+            let steps: Vec<f32> = (0..chain.len())
+                .map(|i| {
+                    let w = window(i, params.step_window);
+                    if i < w || i + w >= chain.len() {
+                        return 0.0;
+                    }
+                    let (a, b) = (perimeter(i - w), perimeter(i + w));
+                    (a.max(b) / a.min(b).max(f32::MIN_POSITIVE)).ln()
+                })
+                .collect();
+            let low = params.step_ratio.ln();
+            let mut i = 0;
+            while i < chain.len() {
+                if steps[i] < low {
+                    i += 1;
+                    continue;
+                }
+                let run_end = (i..chain.len()).find(|&j| steps[j] < low).unwrap_or(chain.len());
+                let top = steps[i..run_end].iter().copied().fold(0.0f32, f32::max);
+                let near_top: Vec<usize> = (i..run_end).filter(|&j| steps[j] >= top - STEP_TIE).collect();
+                let m = near_top[near_top.len() / 2];
+                i = run_end;
+                let w = window(m, params.step_window);
+                let narrow_goes_on = if perimeter(m - w) > perimeter(m + w) {
+                    m + 2 * w < chain.len() && perimeter(m + 2 * w) >= STEP_LIMB * perimeter(m + w)
+                } else {
+                    m >= 2 * w && perimeter(m - 2 * w) >= STEP_LIMB * perimeter(m - w)
+                };
+                let axis = dir_at(m - w, m + w);
+                if narrow_goes_on && axis != Vec3::ZERO {
+                    out.push((Kind::Step, at(m, axis, steps[m], 0.0)));
+                }
+            }
+        }
     }
     out
 }
@@ -369,4 +419,73 @@ pub(crate) struct SkeletonParams {
     pub bend_window: f32,
     /// Minimal bend angle (radians).
     pub bend_angle: f32,
+    /// Half-window of the step test (ring radii).
+    pub step_window: f32,
+    /// Minimal perimeter ratio across a step (larger over smaller; steps off at 1 or less).
+    pub step_ratio: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sdf::{SdfParams, compute_shape_radius};
+
+    /// A shaft of radius 1 up to z = 4 stepping down to radius `top` within 0.2 (no
+    /// narrowing between the two), round caps at both ends.
+    fn stepped_shaft(top: f32) -> TriMesh {
+        let cap = |r: f32, z0: f32, up: bool| -> Vec<(f32, f32)> {
+            (1..12)
+                .map(|k| {
+                    let a = std::f32::consts::FRAC_PI_2 * k as f32 / 12.0;
+                    if up { (z0 + r * a.sin(), r * a.cos()) } else { (z0 - r * a.cos(), r * a.sin()) }
+                })
+                .collect()
+        };
+        let mut profile = vec![(-1.0, 0.0)];
+        profile.extend(cap(1.0, 0.0, false));
+        profile.extend((0..=80).map(|k| (0.05 * k as f32, 1.0)));
+        profile.extend((1..=4).map(|k| (4.0 + 0.05 * k as f32, 1.0 + (top - 1.0) * k as f32 / 4.0)));
+        profile.extend((1..=66).map(|k| (4.2 + 0.05 * k as f32, top)));
+        profile.extend(cap(top, 7.5, true));
+        profile.push((7.5 + top, 0.0));
+        let (v, t) = crate::shapes::revolution(&profile, 48);
+        TriMesh::new(v, t).unwrap()
+    }
+
+    fn steps(mesh: &TriMesh, ratio: f32) -> Vec<Candidate> {
+        let f = compute_shape_radius(mesh, &SdfParams::default()).unwrap().radius_per_vertex;
+        let params = SkeletonParams {
+            branches: true,
+            min_branch_length: 1.5,
+            branch_offset: 0.5,
+            neck_window: 2.0,
+            neck_depth: 0.05,
+            bend_window: 1.5,
+            bend_angle: 0.35,
+            step_window: 1.0,
+            step_ratio: ratio,
+        };
+        let all = candidates(&level_tree(mesh, &f), &params);
+        all.into_iter().filter(|(k, _)| *k == Kind::Step).map(|(_, c)| c).collect()
+    }
+
+    /// Where the radius halves with no narrowing, one step is found, at the step, along the
+    /// shaft, with the perimeter ratio as its strength; none at the tips, none along the
+    /// uniform parts, none when the ratio asked for is larger than the step's, and none when
+    /// steps are off.
+    #[test]
+    fn a_step_in_radius_is_found_where_it_is() {
+        let mesh = stepped_shaft(0.5);
+        let found = steps(&mesh, 1.5);
+        assert_eq!(found.len(), 1, "{found:?}");
+        let s = &found[0];
+        assert!((s.center.z - 4.1).abs() < 0.6, "step at z = {}", s.center.z);
+        assert!(s.center.truncate().length() < 0.05, "off the axis: {:?}", s.center);
+        assert!(s.axis.z.abs() > 0.99, "axis {:?}", s.axis);
+        assert!(s.strength >= 1.5f32.ln() && s.strength <= 2.2f32.ln(), "ratio {}", s.strength.exp());
+        assert!(steps(&mesh, 2.5).is_empty());
+        assert!(steps(&mesh, 1.0).is_empty());
+        // A gentler step (radius 1 to 0.8) is below 1.5.
+        assert!(steps(&stepped_shaft(0.8), 1.5).is_empty());
+    }
 }
