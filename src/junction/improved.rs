@@ -62,7 +62,7 @@ const MAX_SEEDS: usize = 800;
 /// Consecutive rings that make a body-to-limb transition stable.
 const STABLE_RUN: usize = 3;
 /// Skeleton thresholds (ring radii, radians): loose, since the classifier chooses.
-const SKELETON: SkeletonParams = SkeletonParams {
+pub(super) const SKELETON: SkeletonParams = SkeletonParams {
     branches: true,
     min_branch_length: 1.5,
     branch_offset: 0.5,

@@ -454,17 +454,8 @@ mod tests {
 
     fn steps(mesh: &TriMesh, ratio: f32) -> Vec<Candidate> {
         let f = compute_shape_radius(mesh, &SdfParams::default()).unwrap().radius_per_vertex;
-        let params = SkeletonParams {
-            branches: true,
-            min_branch_length: 1.5,
-            branch_offset: 0.5,
-            neck_window: 2.0,
-            neck_depth: 0.05,
-            bend_window: 1.5,
-            bend_angle: 0.35,
-            step_window: 1.0,
-            step_ratio: ratio,
-        };
+        // junctura's thresholds, with the step ratio asked for.
+        let params = SkeletonParams { step_ratio: ratio, ..super::super::improved::SKELETON };
         let all = candidates(&level_tree(mesh, &f), &params);
         all.into_iter().filter(|(k, _)| *k == Kind::Step).map(|(_, c)| c).collect()
     }
