@@ -620,10 +620,11 @@ const STEP_PART: f32 = 0.2;
 #[doc(hidden)]
 pub const STEP_SCORE: f32 = CUT_THRESHOLD + 0.01;
 /// Kept cuts suppress candidates whose centre is within this many loop radii (1.5 with
-/// planar loops; 1.3-1.55 all score within 0.3 points with crease loops, 1.4 best:
+/// planar loops, 1.4 with crease loops; re-swept with the skeleton steps, 1.35-1.55 all
+/// score 66.9-67.3 and 1.48 is the middle of the best run, 1.47-1.49:
 /// `docs/quality-log.md`).
 #[doc(hidden)]
-pub const CUT_DUPLICATE: f32 = 1.4;
+pub const CUT_DUPLICATE: f32 = 1.48;
 
 /// Length of [`cut_features`].
 pub const FEATURES: usize = 22;
