@@ -2,7 +2,12 @@
 //! features and its agreement with each human segmentation, one JSON line per model: the
 //! input of `scripts/fit_cut_model.py` (`make fit-cuts`).
 //!
-//! `cargo run --release --example cut_candidates -- <psb dir> <out.jsonl> [--noise S --seed N] [category ...]`
+//! `cargo run --release --example cut_candidates -- <psb dir> <out.jsonl> [--output-loops] [--noise S --seed N] [category ...]`
+//!
+//! A candidate's agreement is that of its planar section, the labels the committed
+//! classifier was fitted on (`make fit-cuts` refits it from them bit for bit). With
+//! `--output-loops` it is that of the loop `analyze` would output (the section moved onto the
+//! crease), which is what the approximate F1 of a selection should be measured with.
 //!
 //! With `--noise S`, every mesh first gets Gaussian noise along its normals of standard
 //! deviation S × its bounding-box diagonal (seed N; pick one other than the evaluation's,
@@ -19,9 +24,11 @@ use junctura::sdf::{SdfParams, compute_shape_radius};
 use std::io::Write;
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let output_loops = args.iter().any(|a| a == "--output-loops");
+    args.retain(|a| a != "--output-loops");
     let [psb_dir, out, rest @ ..] = args.as_slice() else {
-        eprintln!("usage: cut_candidates <psb dir> <out.jsonl> [--noise S --seed N] [category ...]");
+        eprintln!("usage: cut_candidates <psb dir> <out.jsonl> [--output-loops] [--noise S --seed N] [category ...]");
         std::process::exit(2);
     };
     let (noise, seed, categories) = match rest {
@@ -59,8 +66,9 @@ fn main() {
         let rows: Vec<serde_json::Value> = candidate_cuts(&mesh, &f, &d, CANDIDATE_QUANTILE)
             .iter()
             .map(|c| {
-                // Agreement of the loop the method would output for this candidate.
-                let loop_set = PointSet::new(resample_loop(&handle_loop(&mesh, &h, c).points, truth.spacing()));
+                // Agreement of the planar section, or of the loop the method would output.
+                let labelled = if output_loops { handle_loop(&mesh, &h, c) } else { c.ring.clone() };
+                let loop_set = PointSet::new(resample_loop(&labelled.points, truth.spacing()));
                 // Per segmentation: the closest cut (index, distance in cut radii), or -1.
                 let (best, dr): (Vec<i64>, Vec<f64>) = cuts
                     .iter()
@@ -91,6 +99,7 @@ fn main() {
             "duplicate": CUT_DUPLICATE,
             "joint_bend_score": JOINT_BEND_SCORE,
             "step_score": STEP_SCORE,
+            "labels": if output_loops { "output loops" } else { "planar sections" },
             "cuts": counts,
             "noise": noise,
             "removed": removed,

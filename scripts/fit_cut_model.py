@@ -3,7 +3,9 @@
 Input: the JSON lines of `examples/cut_candidates.rs` (every candidate cut of every PSB model,
 its features, and per human segmentation the distance to the closest cut in cut radii).
 Label of a candidate: the fraction q of the model's segmentations with a cut within one cut
-radius (the protocol's admissibility). Model: gradient-boosted regression trees on q (one
+radius (the protocol's admissibility) of its planar section (the dump's default, which
+refits `src/junction/cut_model.rs` bit for bit; a dump made with `--output-loops` labels the
+loop `analyze` outputs instead, the measure for the approximate F1 of a selection). Model: gradient-boosted regression trees on q (one
 model for every category), fitted on every candidate but the skeleton steps, which the
 method scores by a rule (the dump's `step_score`; `STEP_SCORE` in
 `src/junction/improved.rs`). Printed: an approximate F1 per category (distinct cuts matched,
