@@ -57,7 +57,8 @@ fn main() {
         let f = compute_shape_radius(&mesh, &SdfParams::default()).unwrap().radius_per_vertex;
         let d = junctura_descriptor(&mesh, &f, 20).unwrap();
         let diagonal = mesh.bbox_diagonal();
-        let h = junctura::baselines::mean_curvature(&mesh);
+        // The crease loops' edge costs, needed only to label the output loops.
+        let h = if output_loops { junctura::baselines::mean_curvature(&mesh) } else { Vec::new() };
         let cuts: Vec<Vec<(PointSet, f64)>> = truth
             .segmentations
             .iter()

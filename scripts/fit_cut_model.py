@@ -5,10 +5,10 @@ its features, and per human segmentation the distance to the closest cut in cut 
 Label of a candidate: the fraction q of the model's segmentations with a cut within one cut
 radius (the protocol's admissibility) of its planar section (the dump's default, which
 refits `src/junction/cut_model.rs` bit for bit; a dump made with `--output-loops` labels the
-loop `analyze` outputs instead, the measure for the approximate F1 of a selection). Model: gradient-boosted regression trees on q (one
-model for every category), fitted on every candidate but the skeleton steps, which the
-method scores by a rule (the dump's `step_score`; `STEP_SCORE` in
-`src/junction/improved.rs`). Printed: an approximate F1 per category (distinct cuts matched,
+loop `analyze` outputs instead, the measure for the approximate F1 of a selection).
+Model: gradient-boosted regression trees on q (one model for every category), fitted on
+every candidate but the skeleton steps, which the method scores by a rule (the dump's
+`step_score`; `STEP_SCORE` in `src/junction/improved.rs`). Printed: an approximate F1 per category (distinct cuts matched,
 no one-to-one conflicts) for the fitted model, and leave-one-category-out, where each
 category is scored by a model fitted on the seven others, the check that the classifier
 does not learn categories. Output: `src/junction/cut_model.rs`.
@@ -103,9 +103,10 @@ def fit(models: list[dict]) -> GradientBoostingRegressor:
 def scorer(model: GradientBoostingRegressor, models: list[dict]):
     cache = {}
     for m in models:
-        if fitted(m):
-            pred = model.predict(np.array([c["x"] for c in fitted(m)], dtype=np.float32))
-            for c, p in zip(fitted(m), pred):
+        cands = fitted(m)
+        if cands:
+            pred = model.predict(np.array([c["x"] for c in cands], dtype=np.float32))
+            for c, p in zip(cands, pred):
                 cache[id(c)] = float(p)
     return lambda c: cache[id(c)]
 

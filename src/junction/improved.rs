@@ -550,7 +550,13 @@ fn candidates_and_grid(
     raw.extend(skeleton_raw);
     let cuts = raw
         .into_par_iter()
-        .map(|(kind, ring, hint, strength, wide_angle)| {
+        .filter_map(|(kind, ring, hint, strength, wide_angle)| {
+            let (part_area, separates) = part_split(mesh, &ring, &areas, total_area);
+            // A step is kept only when it cuts off a large part (before its sections are
+            // scanned).
+            if kind == CandidateKind::Step && !(separates && part_area >= STEP_PART) {
+                return None;
+            }
             let c = ring.centroid();
             let r = ring.mean_radius(c);
             let mut n = ring.plane_normal();
@@ -568,8 +574,7 @@ fn candidates_and_grid(
             }
             let curvature = (at_sites(&ring, &h).1 * r).clamp(-3.0, 3.0);
             let descriptor = at_sites(&ring, descriptor).0;
-            let (part_area, separates) = part_split(mesh, &ring, &areas, total_area);
-            CandidateCut {
+            Some(CandidateCut {
                 kind,
                 ring,
                 center: c,
@@ -583,9 +588,8 @@ fn candidates_and_grid(
                 wide_angle,
                 part_area,
                 separates,
-            }
+            })
         })
-        .filter(|c: &CandidateCut| c.kind != CandidateKind::Step || (c.separates && c.part_area >= STEP_PART))
         .collect();
     (cuts, grid, h)
 }
@@ -683,10 +687,10 @@ pub const NOISE_PENALTY_MAX: f32 = 0.5;
 /// [`NOISE_PENALTY`] × the amplitude over the cut's radius.
 #[doc(hidden)]
 pub fn cut_score(c: &CandidateCut, diagonal: f32, removed_noise: f32) -> f32 {
-    let x = cut_features(c, diagonal);
     let p = if c.kind == CandidateKind::Step {
         STEP_SCORE
     } else {
+        let x = cut_features(c, diagonal);
         super::cut_model::ROOTS.iter().fold(super::cut_model::BASE, |acc, &root| {
             let mut i = root as usize;
             loop {
