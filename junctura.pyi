@@ -42,6 +42,7 @@ def shape_radius(
     ray_count: int = 30,
     cone_angle: float = 120.0,
     aggregate: Literal["median", "weighted_mean"] = "median",
+    ray_seed: int = 0,
 ) -> npt.NDArray[np.float32]:
     """Shape radius f(p) per vertex: half the shape diameter function.
 
@@ -49,6 +50,8 @@ def shape_radius(
         ray_count: rays per vertex, 1..4096.
         cone_angle: full opening of the ray cone around the inward normal, degrees in (0, 180).
         aggregate: "median" or "weighted_mean" (1/angle weights) of the kept ray lengths.
+        ray_seed: seed of each vertex's rotation of the ray spiral, 0..2**32-1; another seed
+            casts another, equally valid sample of the cone (the same seed, the same bits).
     Returns:
         (N,) float32 in mesh units. On a sphere of radius r with the default cone, 0.75 r.
     Raises:
@@ -156,6 +159,7 @@ def analyze(
     descriptor: Literal["junction", "shape_radius", "mean_curvature", "saliency", "random"] = "junction",
     method: Literal["junctura", "paper"] = "junctura",
     denoise: bool = True,
+    ray_seed: int = 0,
     progress: Callable[[float, str], object] | None = None,
     cancel: CancelToken | None = None,
 ) -> Analysis:
@@ -177,6 +181,8 @@ def analyze(
             vertices (RMS over the bounding-box diagonal, about the noise's sigma; 0 when
             nothing was smoothed). On a smoothed mesh a cut is trusted less the closer its
             radius is to that amplitude. False never smooths.
+        ray_seed: as in shape_radius; scoring over several seeds shows how much of a result
+            is ray noise (`junctura evaluate --ray-seed N`).
         progress: called as progress(fraction, stage) from the calling thread while it runs.
         cancel: a CancelToken; cancel() from another thread stops the run with JuncturaError.
     Raises:

@@ -220,7 +220,7 @@ fn cone_rays(mesh: &TriMesh, params: &SdfParams) -> Vec<(Vec3, Vec3)> {
     for v in morton_order(mesh) {
         let axis = -mesh.normal(v as usize);
         let (b1, b2) = orthonormal_basis(axis);
-        let phi0 = hashed_angle(v);
+        let phi0 = hashed_angle(v, 0);
         for i in 0..samples.len() {
             out.push((mesh.position(v as usize), samples.direction(i, axis, b1, b2, phi0)));
         }
@@ -266,7 +266,7 @@ fn ray_loop(mesh: &TriMesh, bvh: &MeshBvh, samples: &ConeSamples, order: &[u32])
                     let v = v as usize;
                     let axis = -mesh.normal(v);
                     let (b1, b2) = orthonormal_basis(axis);
-                    let phi0 = hashed_angle(v as u32);
+                    let phi0 = hashed_angle(v as u32, 0);
                     let p = mesh.position(v);
                     scratch.clear();
                     for i in 0..samples.len() {

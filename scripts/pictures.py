@@ -558,7 +558,7 @@ def load_loops_file(path):
 def analyze_options(method, params):
     """Keyword arguments of junctura.analyze from a loops file's params."""
     kw = {"method": method}
-    for key in ("ray_count", "cone_angle", "aggregate", "k_neighbors", "threshold_quantile"):
+    for key in ("ray_count", "cone_angle", "aggregate", "k_neighbors", "threshold_quantile", "ray_seed"):
         if key in params:
             kw[key] = params[key]
     if params.get("descriptor"):

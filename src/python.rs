@@ -139,13 +139,16 @@ fn mesh_from(vertices: &Bound<'_, PyAny>, triangles: &Bound<'_, PyAny>) -> PyRes
     Ok(vertices.py().detach(|| TriMesh::new(v, t))?)
 }
 
-fn sdf_params(ray_count: i64, cone_angle: f64, aggregate: &str) -> PyResult<SdfParams> {
+fn sdf_params(ray_count: i64, cone_angle: f64, aggregate: &str, ray_seed: i64) -> PyResult<SdfParams> {
     let ray_count =
         u32::try_from(ray_count).map_err(|_| CoreError::invalid("ray_count", ray_count, "an integer in 1..=4096"))?;
+    let ray_seed = u32::try_from(ray_seed)
+        .map_err(|_| CoreError::invalid("ray_seed", ray_seed, "an integer in 0..=4294967295"))?;
     let p = SdfParams {
         ray_count,
         cone_angle: cone_angle as f32,
         aggregate: aggregate.parse::<Aggregate>()?,
+        ray_seed,
         ..SdfParams::default()
     };
     p.validate()?;
@@ -233,7 +236,7 @@ fn read_mesh<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<(Bound<
 
 /// Shape radius f(p) per vertex: half the shape diameter.
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, *, ray_count=30, cone_angle=120.0, aggregate="median"))]
+#[pyo3(signature = (vertices, triangles, *, ray_count=30, cone_angle=120.0, aggregate="median", ray_seed=0))]
 fn shape_radius<'py>(
     py: Python<'py>,
     vertices: &Bound<'py, PyAny>,
@@ -241,8 +244,9 @@ fn shape_radius<'py>(
     ray_count: i64,
     cone_angle: f64,
     aggregate: &str,
+    ray_seed: i64,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let params = sdf_params(ray_count, cone_angle, aggregate)?;
+    let params = sdf_params(ray_count, cone_angle, aggregate, ray_seed)?;
     let mesh = mesh_from(vertices, triangles)?;
     let out = py.detach(|| SdfContext::new(&mesh).compute(&params, &crate::progress::Silent))?;
     Ok(out.radius_per_vertex.into_pyarray(py))
@@ -450,7 +454,7 @@ fn extract_params(
 #[pyfunction]
 #[pyo3(signature = (vertices, triangles, *, ray_count=30, cone_angle=120.0, aggregate="median", k_neighbors=20,
                     threshold_quantile=0.5, junction_count=None, descriptor="junction", method="junctura",
-                    denoise=true, progress=None, cancel=None))]
+                    denoise=true, ray_seed=0, progress=None, cancel=None))]
 #[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
 fn analyze<'py>(
     py: Python<'py>,
@@ -465,6 +469,7 @@ fn analyze<'py>(
     descriptor: &str,
     method: &str,
     denoise: bool,
+    ray_seed: i64,
     progress: Option<Bound<'py, PyAny>>,
     cancel: Option<PyRef<'py, PyCancelToken>>,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
@@ -473,7 +478,7 @@ fn analyze<'py>(
         .filter(|&k| k >= 1)
         .ok_or_else(|| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))?;
     let params = crate::analysis::AnalyzeParams {
-        sdf: sdf_params(ray_count, cone_angle, aggregate)?,
+        sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed)?,
         k_neighbors: k,
         descriptor: descriptor.parse()?,
         extract: extract_params(threshold_quantile, junction_count, method)?,

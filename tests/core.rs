@@ -48,6 +48,25 @@ fn sphere_median_radius_is_three_quarters_r() {
     assert_close!(median(&f.radius_per_vertex), expect, 0.02 * expect, "60 degree cone");
 }
 
+/// Another ray seed rotates every vertex's ray spiral: other rays, the same estimate within
+/// the ray noise; seed 0 is the default, and a seed always gives the same bits.
+#[test]
+fn a_ray_seed_is_another_sample_of_the_same_radius() {
+    let r = 0.5;
+    let m = mesh(shapes::cylinder(r, 12.0, 48, 120));
+    let base = compute_shape_radius(&m, &SdfParams::default()).unwrap().radius_per_vertex;
+    let zero = compute_shape_radius(&m, &SdfParams { ray_seed: 0, ..SdfParams::default() }).unwrap().radius_per_vertex;
+    assert_eq!(base, zero);
+    let p = SdfParams { ray_seed: 7, ..SdfParams::default() };
+    let other = compute_shape_radius(&m, &p).unwrap().radius_per_vertex;
+    assert_eq!(other, compute_shape_radius(&m, &p).unwrap().radius_per_vertex);
+    let changed = base.iter().zip(&other).filter(|(a, b)| a != b).count();
+    assert!(changed > base.len() / 2, "only {changed} of {} vertices changed", base.len());
+    let (mean_a, mean_b) =
+        (base.iter().sum::<f32>() / base.len() as f32, other.iter().sum::<f32>() / other.len() as f32);
+    assert_close!(mean_b, mean_a, 0.01 * mean_a, "mean shape radius over seeds");
+}
+
 #[test]
 fn cylinder_radius_is_r_away_from_the_caps() {
     let r = 0.5;

@@ -36,6 +36,10 @@ struct AnalysisArgs {
     /// Neighbours of the junction descriptor.
     #[arg(long, default_value_t = 20)]
     k_neighbors: usize,
+    /// Seed of the rays' rotation per vertex: another seed, another sample of the cone
+    /// (the spread of scores over seeds is the ray noise's share).
+    #[arg(long, default_value_t = 0)]
+    ray_seed: u32,
 }
 
 #[derive(Subcommand)]
@@ -129,6 +133,7 @@ fn analyze(
         ray_count: a.ray_count,
         cone_angle: a.cone_angle,
         aggregate: a.aggregate.parse::<Aggregate>()?,
+        ray_seed: a.ray_seed,
         ..SdfParams::default()
     };
     params.validate()?;
@@ -246,7 +251,13 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
         }
         Command::Demo { out } => {
             let (v, t) = junctura::shapes::Figure::humanoid(0.3, 0.0).mesh(0.03);
-            let args = AnalysisArgs { ray_count: 30, cone_angle: 120.0, aggregate: "median".into(), k_neighbors: 20 };
+            let args = AnalysisArgs {
+                ray_count: 30,
+                cone_angle: 120.0,
+                aggregate: "median".into(),
+                k_neighbors: 20,
+                ray_seed: 0,
+            };
             let r = analyze("built-in humanoid figure", v, t, &args, 0.0)?;
             print_summary(&r.summary);
             let path = out.join("junctura_demo.json");
@@ -277,6 +288,7 @@ fn evaluate(
             ray_count: a.ray_count,
             cone_angle: a.cone_angle,
             aggregate: a.aggregate.parse()?,
+            ray_seed: a.ray_seed,
             ..SdfParams::default()
         },
         k_neighbors: a.k_neighbors,
@@ -323,8 +335,8 @@ fn evaluate(
     }
     let table = Table::from_models(&scores, &psb.categories());
     println!(
-        "descriptor={descriptor} method={method} noise={noise} ray_count={} k_neighbors={}",
-        a.ray_count, a.k_neighbors
+        "descriptor={descriptor} method={method} noise={noise} ray_count={} ray_seed={} k_neighbors={}",
+        a.ray_count, a.ray_seed, a.k_neighbors
     );
     println!("{table}");
     if human {
@@ -336,6 +348,7 @@ fn evaluate(
         p.insert("descriptor".into(), json!(descriptor));
         p.insert("noise".into(), json!(noise));
         p.insert("ray_count".into(), json!(a.ray_count));
+        p.insert("ray_seed".into(), json!(a.ray_seed));
         p.insert("cone_angle".into(), json!(a.cone_angle));
         p.insert("aggregate".into(), json!(a.aggregate));
         p.insert("k_neighbors".into(), json!(a.k_neighbors));

@@ -48,11 +48,21 @@ pub struct SdfParams {
     /// Ray origin offset along the ray, relative to the bounding-box diagonal, so a ray does
     /// not hit the faces around its own vertex. Default 1e-5, range [0, 1e-2].
     pub origin_offset_rel: f32,
+    /// Seed of the rotation of each vertex's ray spiral (hashed with the vertex index).
+    /// Default 0. Another seed casts another, equally valid sample of the cone: the spread
+    /// of results over seeds measures how much of a score is ray noise.
+    pub ray_seed: u32,
 }
 
 impl Default for SdfParams {
     fn default() -> Self {
-        SdfParams { ray_count: 30, cone_angle: 120.0, aggregate: Aggregate::Median, origin_offset_rel: 1e-5 }
+        SdfParams {
+            ray_count: 30,
+            cone_angle: 120.0,
+            aggregate: Aggregate::Median,
+            origin_offset_rel: 1e-5,
+            ray_seed: 0,
+        }
     }
 }
 

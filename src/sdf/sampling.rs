@@ -66,10 +66,11 @@ pub fn orthonormal_basis(n: Vec3) -> (Vec3, Vec3) {
     (Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), Vec3::new(b, sign + n.y * n.y * a, -n.y))
 }
 
-/// A rotation angle in [0, 2π) from the vertex index (SplitMix64 finaliser).
+/// A rotation angle in [0, 2π) from the vertex index and a seed (SplitMix64 finaliser of
+/// the two in one word; seed 0 is [`crate::sdf::SdfParams`]'s default).
 #[inline]
-pub fn hashed_angle(vertex: u32) -> f32 {
-    let mut z = u64::from(vertex).wrapping_add(0x9E37_79B9_7F4A_7C15);
+pub fn hashed_angle(vertex: u32, seed: u32) -> f32 {
+    let mut z = (u64::from(vertex) | (u64::from(seed) << 32)).wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^= z >> 31;

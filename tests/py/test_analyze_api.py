@@ -104,7 +104,7 @@ def test_defaults_and_names():
     expected = {
         "ray_count": 30, "cone_angle": 120.0, "aggregate": "median", "k_neighbors": 20,
         "threshold_quantile": 0.5, "junction_count": None, "descriptor": "junction",
-        "method": "junctura", "progress": None, "cancel": None,
+        "method": "junctura", "ray_seed": 0, "progress": None, "cancel": None,
     }
     for name, value in expected.items():
         assert sig.parameters[name].default == value, name

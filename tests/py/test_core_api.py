@@ -66,6 +66,19 @@ def test_non_contiguous_input_is_accepted():
     np.testing.assert_array_equal(junctura.shape_radius(v, t), junctura.shape_radius(vf, tt))
 
 
+def test_a_ray_seed_casts_other_rays_for_the_same_radius(sphere):
+    v, t = sphere
+    base = junctura.shape_radius(v, t)
+    np.testing.assert_array_equal(junctura.shape_radius(v, t, ray_seed=0), base)
+    other = junctura.shape_radius(v, t, ray_seed=5)
+    np.testing.assert_array_equal(junctura.shape_radius(v, t, ray_seed=5), other)
+    assert np.mean(other != base) > 0.5
+    assert abs(np.median(other) - np.median(base)) < 0.01 * np.median(base)
+    a, b = junctura.analyze(v, t), junctura.analyze(v, t, ray_seed=5)
+    np.testing.assert_array_equal(b.shape_radius, other)
+    np.testing.assert_array_equal(a.shape_radius, base)
+
+
 def test_descriptor_shapes_and_constant_radius():
     v, _ = icosphere(3)
     d = junctura.junction_descriptor(v, np.ones(len(v)), k_neighbors=10)
@@ -84,7 +97,11 @@ def test_defaults_match_the_documented_api():
     assert sig.parameters["ray_count"].default == 30
     assert sig.parameters["cone_angle"].default == 120.0
     assert sig.parameters["aggregate"].default == "median"
-    assert all(sig.parameters[p].kind is inspect.Parameter.KEYWORD_ONLY for p in ("ray_count", "cone_angle", "aggregate"))
+    assert sig.parameters["ray_seed"].default == 0
+    assert all(
+        sig.parameters[p].kind is inspect.Parameter.KEYWORD_ONLY
+        for p in ("ray_count", "cone_angle", "aggregate", "ray_seed")
+    )
     assert inspect.signature(junctura.junction_descriptor).parameters["k_neighbors"].default == 20
 
 
@@ -120,7 +137,8 @@ def test_bad_input_raises_juncturaerror_with_a_clear_message(make, message):
 @pytest.mark.parametrize(
     "kwargs, name",
     [({"ray_count": 0}, "ray_count"), ({"ray_count": -3}, "ray_count"), ({"cone_angle": 0.0}, "cone_angle"),
-     ({"cone_angle": 200.0}, "cone_angle"), ({"aggregate": "mode"}, "aggregate")],
+     ({"cone_angle": 200.0}, "cone_angle"), ({"aggregate": "mode"}, "aggregate"), ({"ray_seed": -1}, "ray_seed"),
+     ({"ray_seed": 2**32}, "ray_seed")],
 )
 def test_bad_parameters_name_the_parameter(kwargs, name):
     v, t = icosphere(1)
