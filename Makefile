@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml junctura.pyi
 
-.PHONY: all venv wheel demo test test-rust test-py bench evaluate fit-cuts lint clean
+.PHONY: all venv wheel demo test test-rust test-py bench evaluate ray-seeds fit-cuts lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -53,6 +53,11 @@ bench: $(WHEEL_STAMP)
 evaluate:
 	cargo build --release
 	$(PY) scripts/eval_tables.py --out docs/evaluation.md
+
+# The default row for ray seeds 0-7: how much of each category's F1 is ray noise.
+ray-seeds:
+	cargo build --release
+	$(PY) scripts/ray_seeds.py --out docs/ray-seeds.md
 
 # Refit the junctura method's cut classifier (src/junction/cut_model.rs) on a PSB folder:
 # dump every candidate cut with its features and its agreement with each human cut, then

@@ -64,6 +64,14 @@ def human_table(psb):
     return rows
 
 
+def emit(lines, out):
+    """Prints the Markdown lines and writes them to `out` when given."""
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if out:
+        Path(out).write_text(text)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--psb", default=str(ROOT.parent / "shared" / "psb"))
@@ -92,10 +100,7 @@ def main():
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {100 * t['all']['rate']:.1f} | {100 * t['all']['precision']:.1f} |")
     secs = [t["all"].get("seconds") for _, t in tables[1:]]
     lines += ["", f"Seconds per model (analyze, 2 threads), default row: {secs[0]:.3f}."]
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if a.out:
-        Path(a.out).write_text(text)
+    emit(lines, a.out)
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from eval_tables import BIN, KEEP, human_table
+from eval_tables import BIN, KEEP, emit, human_table
 
 
 def table(psb, seed, reuse):
@@ -61,10 +61,7 @@ def main():
     for name, fn in (("mean", lambda x: sum(x) / len(x)), ("lowest", min), ("highest", max)):
         cells = [f"{fn([f1(t, c) for t in runs]):.1f}" for c in cats + ["all"]]
         lines.append(f"| {name} | " + " | ".join(cells) + " | |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if a.out:
-        Path(a.out).write_text(text)
+    emit(lines, a.out)
 
 
 if __name__ == "__main__":
