@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from eval_tables import BIN, KEEP, emit, human_table
+from eval_tables import BIN, KEEP, ROOT, emit, human_table
 
 
 def table(psb, seed, reuse):
@@ -32,7 +32,7 @@ def table(psb, seed, reuse):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--psb", default=str(Path(__file__).resolve().parent.parent.parent / "shared" / "psb"))
+    ap.add_argument("--psb", default=str(ROOT.parent / "shared" / "psb"))
     ap.add_argument("--seeds", type=int, default=8)
     ap.add_argument("--out")
     ap.add_argument("--reuse", action="store_true", help="read kept tables where they exist")

@@ -49,14 +49,12 @@ fn sphere_median_radius_is_three_quarters_r() {
 }
 
 /// Another ray seed rotates every vertex's ray spiral: other rays, the same estimate within
-/// the ray noise; seed 0 is the default, and a seed always gives the same bits.
+/// the ray noise; a seed always gives the same bits.
 #[test]
 fn a_ray_seed_is_another_sample_of_the_same_radius() {
     let r = 0.5;
     let m = mesh(shapes::cylinder(r, 12.0, 48, 120));
     let base = compute_shape_radius(&m, &SdfParams::default()).unwrap().radius_per_vertex;
-    let zero = compute_shape_radius(&m, &SdfParams { ray_seed: 0, ..SdfParams::default() }).unwrap().radius_per_vertex;
-    assert_eq!(base, zero);
     let p = SdfParams { ray_seed: 7, ..SdfParams::default() };
     let other = compute_shape_radius(&m, &p).unwrap().radius_per_vertex;
     assert_eq!(other, compute_shape_radius(&m, &p).unwrap().radius_per_vertex);

@@ -42,6 +42,33 @@ struct AnalysisArgs {
     ray_seed: u32,
 }
 
+impl AnalysisArgs {
+    /// The library's defaults (the built-in demo's settings).
+    fn library_defaults() -> Self {
+        let s = SdfParams::default();
+        AnalysisArgs {
+            ray_count: s.ray_count,
+            cone_angle: s.cone_angle,
+            aggregate: s.aggregate.name().into(),
+            k_neighbors: AnalyzeParams::new().k_neighbors,
+            ray_seed: s.ray_seed,
+        }
+    }
+
+    /// The shape-radius parameters these flags ask for, checked.
+    fn sdf_params(&self) -> Result<SdfParams, JuncturaError> {
+        let params = SdfParams {
+            ray_count: self.ray_count,
+            cone_angle: self.cone_angle,
+            aggregate: self.aggregate.parse::<Aggregate>()?,
+            ray_seed: self.ray_seed,
+            ..SdfParams::default()
+        };
+        params.validate()?;
+        Ok(params)
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Analyse one mesh (OFF, OBJ, PLY): print a summary, optionally write per-vertex arrays.
@@ -129,14 +156,7 @@ fn analyze(
     a: &AnalysisArgs,
     t_read: f64,
 ) -> Result<Report, JuncturaError> {
-    let params = SdfParams {
-        ray_count: a.ray_count,
-        cone_angle: a.cone_angle,
-        aggregate: a.aggregate.parse::<Aggregate>()?,
-        ray_seed: a.ray_seed,
-        ..SdfParams::default()
-    };
-    params.validate()?;
+    let params = a.sdf_params()?;
     let t0 = Instant::now();
     let mesh = TriMesh::new(v, t)?;
     let t_validate = t0.elapsed().as_secs_f64();
@@ -251,13 +271,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
         }
         Command::Demo { out } => {
             let (v, t) = junctura::shapes::Figure::humanoid(0.3, 0.0).mesh(0.03);
-            let args = AnalysisArgs {
-                ray_count: 30,
-                cone_angle: 120.0,
-                aggregate: "median".into(),
-                k_neighbors: 20,
-                ray_seed: 0,
-            };
+            let args = AnalysisArgs::library_defaults();
             let r = analyze("built-in humanoid figure", v, t, &args, 0.0)?;
             print_summary(&r.summary);
             let path = out.join("junctura_demo.json");
@@ -284,13 +298,7 @@ fn evaluate(
 ) -> Result<(), JuncturaError> {
     let psb = Psb::open(psb_dir)?;
     let params = AnalyzeParams {
-        sdf: SdfParams {
-            ray_count: a.ray_count,
-            cone_angle: a.cone_angle,
-            aggregate: a.aggregate.parse()?,
-            ray_seed: a.ray_seed,
-            ..SdfParams::default()
-        },
+        sdf: a.sdf_params()?,
         k_neighbors: a.k_neighbors,
         descriptor: descriptor.parse::<DescriptorKind>()?,
         extract: ExtractParams { threshold_quantile, method: method.parse::<Method>()?, ..ExtractParams::default() },
