@@ -99,6 +99,9 @@ enum Command {
         /// bounding-box diagonal (0.01 = 1 %), fixed seed.
         #[arg(long, default_value_t = 0.0)]
         noise: f32,
+        /// The seed of that noise (another seed is another noisy copy of every model).
+        #[arg(long, default_value_t = NOISE_SEED)]
+        noise_seed: u64,
         /// Also print the human-agreement table.
         #[arg(long)]
         human: bool,
@@ -243,6 +246,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             descriptor,
             method,
             noise,
+            noise_seed,
             human,
             loops_json,
             json,
@@ -255,7 +259,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
                 &categories,
                 &descriptor,
                 &method,
-                noise,
+                (noise, noise_seed),
                 human,
                 loops_json,
                 json,
@@ -288,7 +292,7 @@ fn evaluate(
     categories: &[String],
     descriptor: &str,
     method: &str,
-    noise: f32,
+    (noise, noise_seed): (f32, u64),
     human: bool,
     loops_json: Option<PathBuf>,
     json_out: Option<PathBuf>,
@@ -314,8 +318,8 @@ fn evaluate(
         let truth = ModelTruth::new(&model)?;
         let mut mesh = TriMesh::new(model.vertices.clone(), model.triangles.clone())?;
         if noise > 0.0 {
-            // [JASD] §4.2's perturbation, with the evaluation's fixed seed.
-            mesh = with_normal_noise(&mesh, noise, NOISE_SEED)?;
+            // [JASD] §4.2's perturbation, with a fixed seed (the evaluation's by default).
+            mesh = with_normal_noise(&mesh, noise, noise_seed)?;
         }
         // The seconds are `analyze`'s.
         let t0 = Instant::now();
@@ -342,8 +346,10 @@ fn evaluate(
         models.insert(entry.id, ModelLoops { loops, seconds });
     }
     let table = Table::from_models(&scores, &psb.categories());
+    let noise_seed_shown =
+        if noise > 0.0 && noise_seed != NOISE_SEED { format!(" noise_seed={noise_seed}") } else { String::new() };
     println!(
-        "descriptor={descriptor} method={method} noise={noise} ray_count={} ray_seed={} k_neighbors={}",
+        "descriptor={descriptor} method={method} noise={noise}{noise_seed_shown} ray_count={} ray_seed={} k_neighbors={}",
         a.ray_count, a.ray_seed, a.k_neighbors
     );
     println!("{table}");
@@ -355,6 +361,7 @@ fn evaluate(
         let mut p = serde_json::Map::new();
         p.insert("descriptor".into(), json!(descriptor));
         p.insert("noise".into(), json!(noise));
+        p.insert("noise_seed".into(), json!(noise_seed));
         p.insert("ray_count".into(), json!(a.ray_count));
         p.insert("ray_seed".into(), json!(a.ray_seed));
         p.insert("cone_angle".into(), json!(a.cone_angle));

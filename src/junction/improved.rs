@@ -672,7 +672,7 @@ pub fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; FEATURES] {
 /// was fitted on clean meshes, and on a smoothed one the bumps left along a limb thinner
 /// than the noise look like junctions to it (`docs/quality-log.md`).
 #[doc(hidden)]
-pub const NOISE_PENALTY: f32 = 0.08;
+pub const NOISE_PENALTY: f32 = 0.04;
 /// The most [`NOISE_PENALTY`] takes off a score.
 #[doc(hidden)]
 pub const NOISE_PENALTY_MAX: f32 = 0.5;

@@ -2,9 +2,9 @@
 //! every way, so the shape radius's inward rays leave through the next bump and the cross
 //! sections are jagged. [`denoise`] measures how rough a mesh is ([`roughness`]) and which
 //! way it bends ([`concave_share`]) and, only when it is rough *and* folds both ways like
-//! noise, runs Taubin's λ|μ smoothing (a low-pass filter that does not shrink the shape the
-//! way plain averaging does; G. Taubin, "A signal processing approach to fair surface
-//! design", SIGGRAPH 1995).
+//! noise, runs Taubin's λ|μ smoothing with μ = −λ (a low-pass filter that does not shrink
+//! the shape the way plain averaging does, and with μ = −λ amplifies nothing either;
+//! G. Taubin, "A signal processing approach to fair surface design", SIGGRAPH 1995).
 //!
 //! A clean mesh is returned untouched: every mesh of `../shared/psb` measures at most 0.018
 //! against [`ROUGH`] = 0.03, and the marching-tetrahedra figure at most 0.005. A coarse
@@ -26,15 +26,22 @@ pub const ROUGH: f32 = 0.03;
 /// ([`concave_share`]: 0.44-0.5 under normal noise of 1 % of the diagonal, at most 0.35 on
 /// clean PSB meshes decimated to between a fifth and a fiftieth).
 pub const NOISY_SHARE: f32 = 0.4;
-/// Taubin's shrinking and inflating steps (pass band k ≈ 0.1).
+/// The shrinking step of a smoothing pass.
 const LAMBDA: f32 = 0.5;
-const MU: f32 = -0.53;
+/// The inflating step: exactly −[`LAMBDA`]. A pass then scales a mode of the uniform
+/// Laplacian with eigenvalue k (0 to 2) by `(1 − λk)(1 + λk) = 1 − λ²k²`, which is never
+/// above 1. Taubin's usual μ = −0.53 (pass band k ≈ 0.11) scales the modes near k = 0.057
+/// by 1.00085 per pass: nothing in tens of passes, but ×1.5 in 500 and ×3.3 in 1,400, a
+/// swelling at the scale of a limb that cost the 5 % noise row 10 points
+/// (`docs/quality-log.md`, tenth session).
+const MU: f32 = -LAMBDA;
 /// Smoothing passes between two roughness checks.
 const CHECK_EVERY: usize = 5;
 /// A rough mesh is smoothed for this many times the passes that bring it to [`ROUGH`].
-const EXTENT: usize = 5;
-/// The default cap on the passes of [`denoise`].
-pub const MAX_PASSES: usize = 500;
+const EXTENT: usize = 20;
+/// The default cap on the passes of [`denoise`] (the PSB models under noise of 5 % of the
+/// diagonal take 400-1,400).
+pub const MAX_PASSES: usize = 3000;
 
 /// Vertices sampled by [`roughness`] (every k-th vertex, for at most this many).
 const SAMPLES: usize = 2048;
@@ -124,8 +131,9 @@ pub fn roughness(mesh: &TriMesh) -> f32 {
     bending(mesh, mesh.vertices(), mesh.vertex_normals()).0
 }
 
-/// `passes` rounds of Taubin smoothing (a λ step toward the one-ring mean, then a μ step
-/// away from it, uniform weights); vertices without neighbours stay put.
+/// `passes` rounds of λ|μ smoothing (a λ step toward the one-ring mean, then a μ = −λ step
+/// away from it, uniform weights: a low-pass filter that amplifies no shape, however many
+/// passes); vertices without neighbours stay put.
 pub fn taubin_smooth(mesh: &TriMesh, positions: &[[f32; 3]], passes: usize) -> Vec<[f32; 3]> {
     let adj = mesh.adjacency();
     let mut a: Vec<Vec3> = positions.iter().map(|&p| Vec3::from(p)).collect();
@@ -282,6 +290,21 @@ mod tests {
         // is 2√3), a little more (they also slide along the surface).
         let sigma = 0.06 / (2.0 * 3f32.sqrt());
         assert!((0.8 * sigma..1.5 * sigma).contains(&d.removed), "removed {} for σ {sigma}", d.removed);
+    }
+
+    /// A pass never scales a shape up: a clean sphere keeps its radius through as many passes
+    /// as [`denoise`] may run (with Taubin's usual μ = −0.53 its mean radius grows to 1.29,
+    /// the radii spreading over 1.14-1.37).
+    #[test]
+    fn thousands_of_passes_keep_a_sphere_its_size() {
+        let (sphere, _) = noisy_sphere(4, 0.0);
+        let moved = taubin_smooth(&sphere, sphere.vertices(), MAX_PASSES);
+        let radii: Vec<f32> = moved.iter().map(|&p| Vec3::from(p).length()).collect();
+        let (lo, hi) = radii.iter().fold((f32::MAX, f32::MIN), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+        let mean = radii.iter().sum::<f32>() / radii.len() as f32;
+        // The vertices also slide along the surface (uniform weights even out the icosphere's
+        // spacing), which moves a few of them off it by under 1 %.
+        assert!((mean - 1.0).abs() < 0.01 && lo > 0.98 && hi < 1.02, "radii {lo}..{hi}, mean {mean}");
     }
 
     /// Low-poly models are rough (large angles between faces) but bend outward: not noise.
