@@ -31,8 +31,9 @@ const LAMBDA: f32 = 0.5;
 /// The inflating step: exactly −[`LAMBDA`]. A pass then scales a mode of the uniform
 /// Laplacian with eigenvalue k (0 to 2) by `(1 − λk)(1 + λk) = 1 − λ²k²`, which is never
 /// above 1. Taubin's usual μ = −0.53 (pass band k ≈ 0.11) scales the modes near k = 0.057
-/// by 1.00085 per pass: nothing in tens of passes, but ×1.5 in 500 and ×3.3 in 1,400, a
-/// swelling at the scale of a limb that cost the 5 % noise row 10 points
+/// (a wavelength of some 13 edges) by 1.00085 per pass: nothing in tens of passes, but
+/// ×1.24 in 250 and ×1.53 in 500, the passes a mesh under noise of 5 % of the diagonal
+/// took. At the same passes, μ = −λ lifted that noise row from 49.1 to 59.4
 /// (`docs/quality-log.md`, tenth session).
 const MU: f32 = -LAMBDA;
 /// Smoothing passes between two roughness checks.
