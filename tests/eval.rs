@@ -503,10 +503,10 @@ fn psb_noise_aware_scores_drop_false_loops() {
 }
 
 /// Noise of σ = 5 % of the diagonal along the normals (another seed than the evaluation's)
-/// costs little on models with limbs of every thickness: the smoothing removes it without
-/// swelling or shrinking the limbs, so the loops land where they land on the clean mesh
-/// (F1 0.762 clean, 0.804 noisy; with Taubin's μ = −0.53 and 5 times the passes to a clean
-/// roughness, 0.637).
+/// costs less than the 5 points on models with limbs of every thickness: the
+/// smoothing amplifies nothing, so it can run long enough to remove the noise (F1 0.762
+/// clean, 0.804 noisy; with Taubin's μ = −0.53 and 5 times the passes to a clean roughness,
+/// 0.637).
 #[test]
 fn psb_five_percent_noise_costs_little() {
     use junctura::analysis::{AnalyzeParams, analyze};
@@ -529,5 +529,5 @@ fn psb_five_percent_noise_costs_little() {
     }
     let f1 = |[m, c, n]: [f64; 3]| 2.0 * m / (c + n);
     println!("clean F1 {:.3}, noisy F1 {:.3}", f1(clean_sum), f1(noisy_sum));
-    assert!(f1(noisy_sum) > f1(clean_sum) - 0.08, "noisy {:.3} against clean {:.3}", f1(noisy_sum), f1(clean_sum));
+    assert!(f1(noisy_sum) > f1(clean_sum) - 0.05, "noisy {:.3} against clean {:.3}", f1(noisy_sum), f1(clean_sum));
 }

@@ -96,7 +96,7 @@ enum Command {
         #[arg(long, default_value = "junctura")]
         method: String,
         /// Gaussian noise along vertex normals, standard deviation as a fraction of the
-        /// bounding-box diagonal (0.01 = 1 %), fixed seed.
+        /// bounding-box diagonal (0.01 = 1 %), fixed seed (see --noise-seed).
         #[arg(long, default_value_t = 0.0)]
         noise: f32,
         /// The seed of that noise (another seed is another noisy copy of every model).

@@ -32,9 +32,9 @@ const LAMBDA: f32 = 0.5;
 /// Laplacian with eigenvalue k (0 to 2) by `(1 − λk)(1 + λk) = 1 − λ²k²`, which is never
 /// above 1. Taubin's usual μ = −0.53 (pass band k ≈ 0.11) scales the modes near k = 0.057
 /// (a wavelength of some 13 edges) by 1.00085 per pass: nothing in tens of passes, but
-/// ×1.24 in 250 and ×1.53 in 500, the passes a mesh under noise of 5 % of the diagonal
-/// took. At the same passes, μ = −λ lifted that noise row from 49.1 to 59.4
-/// (`docs/quality-log.md`, tenth session).
+/// ×1.11-1.53 over the 125-500 passes (median 250) a mesh under noise of 5 % of the diagonal
+/// took. At the same extent (5 times the passes to a clean roughness), μ = −λ lifted that
+/// noise row from 49.1 to 59.4 (`docs/quality-log.md`, tenth session).
 const MU: f32 = -LAMBDA;
 /// Smoothing passes between two roughness checks.
 const CHECK_EVERY: usize = 5;
