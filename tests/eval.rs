@@ -7,7 +7,7 @@
 
 use junctura::JuncturaError;
 use junctura::eval::{
-    Cut, CutExtractor, LoopsFile, MIN_CUT_LENGTH_REL, ModelLoops, ModelTruth, PointSet, Psb, PsbModel,
+    CategoryRow, Cut, CutExtractor, LoopsFile, MIN_CUT_LENGTH_REL, ModelLoops, ModelTruth, PointSet, Psb, PsbModel,
     SAMPLE_SPACING_REL, Segmentation, Table, greedy_match, human_agreement, human_agreement_model, score_loops_file,
     score_segmentation, symmetric_mean_distance,
 };
@@ -474,7 +474,7 @@ fn psb_noise_aware_scores_drop_false_loops() {
     use junctura::analysis::{AnalyzeParams, Denoise, analysed_mesh, analyze};
     use junctura::junction::{ExtractParams, Method, extract_junctions};
     let Some(psb) = shared_psb() else { return };
-    let (mut aware, mut blind) = ([0.0; 3], [0.0; 3]);
+    let (mut aware, mut blind) = (Vec::new(), Vec::new());
     for id in [85, 121, 127] {
         let model = psb.load(id).unwrap();
         let truth = ModelTruth::new(&model).unwrap();
@@ -487,19 +487,16 @@ fn psb_noise_aware_scores_drop_false_loops() {
         let b =
             extract_junctions(smoothed.as_ref().unwrap(), &a.shape_radius, &a.descriptor, &ExtractParams::default())
                 .unwrap();
-        for (acc, e) in [(&mut aware, &a.extraction), (&mut blind, &b)] {
+        for (scores, e) in [(&mut aware, &a.extraction), (&mut blind, &b)] {
             let loops: Vec<Vec<[f32; 3]>> = e.junctions.iter().map(|j| j.loop_points.clone()).collect();
-            let score = truth.score_loops(&loops, 0.0).unwrap();
-            acc[0] += score.matched;
-            acc[1] += score.cuts;
-            acc[2] += score.loops;
+            scores.push(truth.score_loops(&loops, 0.0).unwrap());
         }
     }
-    let f1 = |[m, c, n]: [f64; 3]| 2.0 * m / (c + n);
-    println!("noise-aware: {aware:?} F1 {:.3}; scored as clean: {blind:?} F1 {:.3}", f1(aware), f1(blind));
+    let (aware, blind) = (CategoryRow::from_models(&aware), CategoryRow::from_models(&blind));
+    println!("noise-aware: {aware:?}; scored as clean: {blind:?}");
     // 28 loops against 35 since the smoothing amplifies no shape (tenth session).
-    assert!(aware[2] < 0.9 * blind[2], "loops {} against {}", aware[2], blind[2]);
-    assert!(f1(aware) > f1(blind) + 0.05, "F1 {:.3} against {:.3}", f1(aware), f1(blind));
+    assert!(aware.loops < 0.9 * blind.loops, "loops {} against {}", aware.loops, blind.loops);
+    assert!(aware.f1 > blind.f1 + 0.05, "F1 {:.3} against {:.3}", aware.f1, blind.f1);
 }
 
 /// Noise of σ = 5 % of the diagonal along the normals (another seed than the evaluation's)
@@ -511,23 +508,21 @@ fn psb_noise_aware_scores_drop_false_loops() {
 fn psb_five_percent_noise_costs_little() {
     use junctura::analysis::{AnalyzeParams, analyze};
     let Some(psb) = shared_psb() else { return };
-    let (mut clean_sum, mut noisy_sum) = ([0.0; 3], [0.0; 3]);
+    let (mut clean_scores, mut noisy_scores) = (Vec::new(), Vec::new());
     for id in [85, 121, 161, 185, 297] {
         let model = psb.load(id).unwrap();
         let truth = ModelTruth::new(&model).unwrap();
         let clean = junctura::TriMesh::new(model.vertices.clone(), model.triangles.clone()).unwrap();
         let noisy = junctura::mesh::denoise::with_normal_noise(&clean, 0.05, 11).unwrap();
-        for (acc, mesh) in [(&mut clean_sum, &clean), (&mut noisy_sum, &noisy)] {
+        for (scores, mesh) in [(&mut clean_scores, &clean), (&mut noisy_scores, &noisy)] {
             let a = analyze(mesh, &AnalyzeParams::new(), &junctura::progress::Silent).unwrap();
             let loops: Vec<Vec<[f32; 3]>> = a.extraction.junctions.iter().map(|j| j.loop_points.clone()).collect();
             let score = truth.score_loops(&loops, 0.0).unwrap();
-            println!("model {id}: {} loops, F1 {:.3}", score.loops, 2.0 * score.matched / (score.cuts + score.loops));
-            acc[0] += score.matched;
-            acc[1] += score.cuts;
-            acc[2] += score.loops;
+            println!("model {id}: {} loops, F1 {:.3}", score.loops, CategoryRow::from_models([&score]).f1);
+            scores.push(score);
         }
     }
-    let f1 = |[m, c, n]: [f64; 3]| 2.0 * m / (c + n);
-    println!("clean F1 {:.3}, noisy F1 {:.3}", f1(clean_sum), f1(noisy_sum));
-    assert!(f1(noisy_sum) > f1(clean_sum) - 0.05, "noisy {:.3} against clean {:.3}", f1(noisy_sum), f1(clean_sum));
+    let (clean, noisy) = (CategoryRow::from_models(&clean_scores).f1, CategoryRow::from_models(&noisy_scores).f1);
+    println!("clean F1 {clean:.3}, noisy F1 {noisy:.3}");
+    assert!(noisy > clean - 0.05, "noisy {noisy:.3} against clean {clean:.3}");
 }
