@@ -3,7 +3,10 @@
 use clap::{Parser, Subcommand};
 use junctura::analysis::{AnalyzeParams, Denoise, DescriptorKind, analyze as analyze_mesh};
 use junctura::descriptor::junction_descriptor;
-use junctura::eval::{LoopsFile, ModelLoops, ModelTruth, Psb, Table, human_agreement, score_loops_file};
+use junctura::eval::{
+    FIND_DISTANCE_REL, JunctionRigScore, LoopsFile, ModelLoops, ModelTruth, Psb, Rig, Table, human_agreement,
+    rigged_characters, score_loops_file,
+};
 use junctura::junction::{ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
 use junctura::mesh::read_mesh;
@@ -117,6 +120,19 @@ enum Command {
         /// Never smooth rough (noisy) meshes first (`method junctura` does by default).
         #[arg(long)]
         no_denoise: bool,
+        #[command(flatten)]
+        args: AnalysisArgs,
+    },
+    /// Run `analyze` on every character of a folder of artist rigs in RigNet's format
+    /// (`<id>_ori.obj` with `<id>_ori_rig.txt`, e.g. ../shared/rigged) and score the junction
+    /// centres against the artist's attachment joints (shoulders, hips, neck, finger bases).
+    EvaluateRig {
+        /// The folder.
+        #[arg(long)]
+        rigs: PathBuf,
+        /// Write the per-character scores as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
         #[command(flatten)]
         args: AnalysisArgs,
     },
@@ -269,6 +285,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
                 &args,
             )?;
         }
+        Command::EvaluateRig { rigs, json, args } => evaluate_rig(&rigs, json, &args)?,
         Command::Score { loops, psb, categories } => {
             let psb = Psb::open(&psb)?;
             let file = LoopsFile::read(&loops)?;
@@ -377,6 +394,63 @@ fn evaluate(
     }
     if let Some(path) = json_out {
         write_json(&path, &serde_json::to_value(&table).unwrap_or_default())?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// `evaluate-rig`: junction centres against the attachment joints of artist rigs.
+fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisArgs) -> Result<(), JuncturaError> {
+    let params = AnalyzeParams { sdf: a.sdf_params()?, k_neighbors: a.k_neighbors, ..AnalyzeParams::new() };
+    let mut rows = Vec::new();
+    let (mut found, mut attachments, mut near, mut centres) = (0, 0, 0, 0);
+    println!(
+        "{:<8} {:>6} {:>5} {:>9} {:>11} {:>11} {:>7}",
+        "id", "verts", "parts", "junctions", "attachments", "near joint", "seconds"
+    );
+    for (id, mesh_path, rig_path) in rigged_characters(dir)? {
+        let (v, t) = read_mesh(&mesh_path)?;
+        let rig = Rig::read(&rig_path)?;
+        let mesh = TriMesh::new(v, t)?;
+        let t0 = Instant::now();
+        let result = analyze_mesh(&mesh, &params, &Silent)?;
+        let seconds = t0.elapsed().as_secs_f64();
+        let c: Vec<glam::Vec3> = result.extraction.junctions.iter().map(|j| j.center).collect();
+        let s = JunctionRigScore::new(&rig, &c, mesh.bbox_diagonal());
+        println!(
+            "{id:<8} {:>6} {:>5} {:>9} {:>7}/{:<3} {:>7}/{:<3} {seconds:>7.2}",
+            mesh.vertex_count(),
+            mesh.diagnostics().components,
+            s.centres,
+            s.attachments_found,
+            s.attachments,
+            s.centres_near_joint,
+            s.centres
+        );
+        (found, attachments, near, centres) = (
+            found + s.attachments_found,
+            attachments + s.attachments,
+            near + s.centres_near_joint,
+            centres + s.centres,
+        );
+        rows.push(json!({
+            "id": id, "vertices": mesh.vertex_count(), "junctions": s.centres, "seconds": seconds,
+            "attachments": s.attachments, "attachments_found": s.attachments_found,
+            "centres_near_joint": s.centres_near_joint, "attachment_distance": s.attachment_distance,
+        }));
+    }
+    let pct = |a: usize, b: usize| if b == 0 { 100.0 } else { 100.0 * a as f64 / b as f64 };
+    println!(
+        "all: attachment joints found {found}/{attachments} ({:.1} %), junction centres near a joint {near}/{centres} ({:.1} %), within {} % of the diagonal",
+        pct(found, attachments),
+        pct(near, centres),
+        100.0 * FIND_DISTANCE_REL
+    );
+    if let Some(path) = json_out {
+        write_json(
+            &path,
+            &json!({"characters": rows, "recall": pct(found, attachments) / 100.0, "precision": pct(near, centres) / 100.0}),
+        )?;
         println!("wrote {}", path.display());
     }
     Ok(())
