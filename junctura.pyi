@@ -142,9 +142,13 @@ class Analysis:
         """The junctions, ordered by index."""
     @property
     def diagnostics(self) -> dict[str, object]:
-        """Mesh diagnostics, counters and "timings" (seconds per stage: "bvh", "shape_radius",
-        "descriptor", "junctions" one after another, "denoise" first when measured; the
-        descriptor's "neighbour_graph" is built during "bvh", on the other threads)."""
+        """Mesh diagnostics, counters and "timings" (seconds per stage: "prepare", "bvh",
+        "shape_radius", "descriptor", "junctions" one after another, "denoise" after
+        "prepare" when measured; the descriptor's "neighbour_graph" is built during "bvh",
+        on the other threads). "welded_vertices" counts the input vertices that were
+        copies of another (within 1e-5 of the bounding-box diagonal, as exporters write
+        them along seams): the analysis runs on the welded surface at unit scale, and every
+        copy gets its vertex's results."""
 
 def analyze(
     vertices: npt.ArrayLike,

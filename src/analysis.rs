@@ -10,7 +10,7 @@ use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with}
 use crate::error::{JuncturaError, Result};
 use crate::junction::improved::{junctura_descriptor, junctura_descriptor_with, smoothed_log_radius};
 use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions_with};
-use crate::mesh::TriMesh;
+use crate::mesh::{Prepared, TriMesh};
 use crate::progress::{Monitor, checkpoint};
 use crate::sdf::{SdfContext, SdfParams};
 use std::str::FromStr;
@@ -131,6 +131,9 @@ pub struct Analysis {
     /// not measured). After smoothing, the shape radius and the loops are those of the
     /// smoothed surface (same vertices, moved by at most a few noise amplitudes).
     pub denoise: DenoiseInfo,
+    /// Input vertices welded into another before the analysis ([`Prepared`]): the copies
+    /// along seams and hard edges; every copy gets its vertex's results.
+    pub welded_vertices: usize,
 }
 
 /// The seed of the `random` control.
@@ -158,6 +161,21 @@ pub fn descriptor_field(
             (0..mesh.vertex_count()).map(|_| rng.next_f32()).collect()
         }
     })
+}
+
+impl DescriptorKind {
+    /// The power of a length the field of this kind has with `method` (1 for a length,
+    /// −1 for a curvature, 0 for a dimensionless field): how it goes back to the input's
+    /// unit from the prepared surface's.
+    fn length_power(self, method: Method) -> i32 {
+        match (self, method) {
+            (DescriptorKind::Junction, Method::Paper) | (DescriptorKind::ShapeRadius, _) => 1,
+            (DescriptorKind::MeanCurvature, _) => -1,
+            (DescriptorKind::Junction, Method::Junctura)
+            | (DescriptorKind::Saliency, _)
+            | (DescriptorKind::Random, _) => 0,
+        }
+    }
 }
 
 /// What [`analysed_mesh`] did.
@@ -241,6 +259,24 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     if params.k_neighbors == 0 {
         return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
     }
+    let t0 = Instant::now();
+    let prepared = Prepared::new(mesh);
+    let took = t0.elapsed().as_secs_f64();
+    let mut a = analyze_prepared(&prepared.mesh, params, monitor)?;
+    a.timings.insert(0, ("prepare", took));
+    let s = prepared.scale;
+    let unit = s.powi(params.descriptor.length_power(params.extract.method));
+    Ok(Analysis {
+        shape_radius: prepared.to_input(&a.shape_radius).into_iter().map(|f| f * s).collect(),
+        descriptor: prepared.to_input(&a.descriptor).into_iter().map(|d| d * unit).collect(),
+        extraction: a.extraction.to_input(&prepared),
+        welded_vertices: prepared.welded_vertices,
+        ..a
+    })
+}
+
+/// [`analyze`] on a prepared surface.
+fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) -> Result<Analysis> {
     let mut timings = Vec::new();
     checkpoint(monitor, 0.0, "denoise")?;
     let t0 = Instant::now();
@@ -305,7 +341,67 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
         filled_vertices: sdf.filled_vertices,
         rays: (sdf.rays_cast, sdf.rays_missed),
         denoise,
+        welded_vertices: 0,
     })
+}
+
+/// The shape radius of every vertex of `mesh`, in its unit, computed on its prepared
+/// surface ([`Prepared`]: welded, at unit scale), so that every copy of a vertex gets the
+/// same value and the unit does not matter.
+///
+/// # Errors
+/// Those of [`SdfContext::compute`].
+pub fn shape_radius(mesh: &TriMesh, params: &SdfParams, monitor: &dyn Monitor) -> Result<crate::sdf::SdfResult> {
+    let prepared = Prepared::new(mesh);
+    let r = SdfContext::new(&prepared.mesh).compute(params, monitor)?;
+    let s = prepared.scale;
+    Ok(crate::sdf::SdfResult {
+        radius_per_vertex: prepared.to_input(&r.radius_per_vertex).into_iter().map(|f| f * s).collect(),
+        ..r
+    })
+}
+
+/// Junctions from per-vertex fields already computed (no rays are cast), on the surface
+/// [`analyze`] analyses: the mesh prepared ([`Prepared`]) and, for `method="junctura"` with
+/// [`Denoise::Auto`], smoothed when noisy ([`analysed_mesh`]). With the fields `analyze`
+/// returned, this gives its junctions. `descriptor` is used as given (its peaks and
+/// quantiles); `shape_radius` is in the mesh's unit.
+///
+/// # Errors
+/// Those of [`analysed_mesh`] and [`crate::junction::extract_junctions`].
+pub fn extract(
+    mesh: &TriMesh,
+    shape_radius: &[f32],
+    descriptor: &[f32],
+    params: &ExtractParams,
+    denoise: Denoise,
+    monitor: &dyn Monitor,
+) -> Result<(Extraction, DenoiseInfo, Vec<(&'static str, f64)>)> {
+    params.validate()?;
+    for (name, x) in [("shape_radius", shape_radius), ("descriptor", descriptor)] {
+        if x.len() != mesh.vertex_count() {
+            return Err(JuncturaError::Shape {
+                name: name.into(),
+                got: format!("({},)", x.len()),
+                expected: format!("({},)", mesh.vertex_count()),
+            });
+        }
+    }
+    let prepared = Prepared::new(mesh);
+    let f: Vec<f32> = prepared.from_input(shape_radius).into_iter().map(|f| f / prepared.scale).collect();
+    let d = prepared.from_input(descriptor);
+    let mut timings = Vec::new();
+    let t0 = Instant::now();
+    let (smoothed, info) = analysed_mesh(&prepared.mesh, params.method, denoise, monitor)?;
+    // The same stage names as `analyze`'s: the smoothing is not the extraction's time.
+    if info.measured() {
+        timings.push(("denoise", t0.elapsed().as_secs_f64()));
+    }
+    let t0 = Instant::now();
+    let params = ExtractParams { removed_noise: info.removed, ..*params };
+    let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&prepared.mesh), &f, &d, &params)?;
+    timings.push(("junctions", t0.elapsed().as_secs_f64()));
+    Ok((e.to_input(&prepared), info, timings))
 }
 
 /// Maps a stage's [0, 1] progress into [lo, hi] of the whole run.

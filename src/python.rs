@@ -248,7 +248,7 @@ fn shape_radius<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
     let params = sdf_params(ray_count, cone_angle, aggregate, ray_seed)?;
     let mesh = mesh_from(vertices, triangles)?;
-    let out = py.detach(|| SdfContext::new(&mesh).compute(&params, &crate::progress::Silent))?;
+    let out = py.detach(|| crate::analysis::shape_radius(&mesh, &params, &crate::progress::Silent))?;
     Ok(out.radius_per_vertex.into_pyarray(py))
 }
 
@@ -506,6 +506,7 @@ fn analyze<'py>(
     info.push(("filled_vertices", a.filled_vertices as f64));
     info.push(("rays_cast", a.rays.0 as f64));
     info.push(("rays_missed", a.rays.1 as f64));
+    info.push(("welded_vertices", a.welded_vertices as f64));
     info.extend(a.denoise.entries());
     build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info)
 }
@@ -529,22 +530,10 @@ fn extract_junctions<'py>(
     let mesh = mesh_from(vertices, triangles)?;
     let f = values_from(shape_radius, "shape_radius", mesh.vertex_count())?;
     let d = values_from(descriptor, "descriptor", mesh.vertex_count())?;
-    let (e, info, timings) = py.detach(|| -> crate::error::Result<_> {
-        let t0 = std::time::Instant::now();
-        let (smoothed, info) =
-            crate::analysis::analysed_mesh(&mesh, params.method, denoise.into(), &crate::progress::Silent)?;
-        let mut timings = Vec::new();
-        // The same stage names as `analyze`'s: the smoothing is not the extraction's time.
-        if info.measured() {
-            timings.push(("seconds_denoise", t0.elapsed().as_secs_f64()));
-        }
-        let t0 = std::time::Instant::now();
-        let params = crate::junction::ExtractParams { removed_noise: info.removed, ..params };
-        let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&mesh), &f, &d, &params)?;
-        timings.push(("seconds_junctions", t0.elapsed().as_secs_f64()));
-        Ok((e, info, timings))
-    })?;
-    let mut extra = timings;
+    let (e, info, timings) =
+        py.detach(|| crate::analysis::extract(&mesh, &f, &d, &params, denoise.into(), &crate::progress::Silent))?;
+    let names: Vec<String> = timings.iter().map(|(k, _)| format!("seconds_{k}")).collect();
+    let mut extra: Vec<(&str, f64)> = names.iter().map(String::as_str).zip(timings.iter().map(|t| t.1)).collect();
     extra.extend(info.entries());
     build_analysis(py, &mesh, f, d, e, &extra)
 }

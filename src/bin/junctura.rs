@@ -10,7 +10,7 @@ use junctura::eval::{
 use junctura::junction::{ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
 use junctura::mesh::read_mesh;
-use junctura::sdf::{Aggregate, SdfContext, SdfParams};
+use junctura::sdf::{Aggregate, SdfParams};
 use junctura::{JuncturaError, TriMesh, progress::Silent};
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -180,10 +180,7 @@ fn analyze(
     let mesh = TriMesh::new(v, t)?;
     let t_validate = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
-    let ctx = SdfContext::new(&mesh);
-    let t_bvh = t0.elapsed().as_secs_f64();
-    let t0 = Instant::now();
-    let sdf = ctx.compute(&params, &Silent)?;
+    let sdf = junctura::analysis::shape_radius(&mesh, &params, &Silent)?;
     let t_sdf = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
     let desc = junction_descriptor(mesh.vertices(), &sdf.radius_per_vertex, a.k_neighbors)?;
@@ -198,7 +195,7 @@ fn analyze(
         "rays": sdf.rays_cast,
         "rays_missed": sdf.rays_missed,
         "rays_per_second": sdf.rays_cast as f64 / t_sdf,
-        "seconds": {"read": t_read, "validate": t_validate, "bvh": t_bvh, "shape_radius": t_sdf, "descriptor": t_desc},
+        "seconds": {"read": t_read, "validate": t_validate, "shape_radius": t_sdf, "descriptor": t_desc},
         "shape_radius": stats(&sdf.radius_per_vertex),
         "descriptor": stats(&desc),
     });
@@ -215,10 +212,9 @@ fn print_summary(s: &serde_json::Value) {
     );
     let t = &s["seconds"];
     println!(
-        "  seconds: read {:.3}, validate {:.3}, bvh {:.3}, shape radius {:.3} ({:.2} M rays/s), descriptor {:.3}",
+        "  seconds: read {:.3}, validate {:.3}, shape radius (with the BVH) {:.3} ({:.2} M rays/s), descriptor {:.3}",
         t["read"].as_f64().unwrap_or(0.0),
         t["validate"].as_f64().unwrap_or(0.0),
-        t["bvh"].as_f64().unwrap_or(0.0),
         t["shape_radius"].as_f64().unwrap_or(0.0),
         s["rays_per_second"].as_f64().unwrap_or(0.0) / 1e6,
         t["descriptor"].as_f64().unwrap_or(0.0)

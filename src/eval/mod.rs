@@ -56,6 +56,7 @@
 //! assert_eq!((score.matched, score.cuts, score.loops), (1.0, 1.0, 1.0));
 //! ```
 
+mod agreement;
 mod benchmark;
 mod cuts;
 mod human;
@@ -68,6 +69,7 @@ mod score;
 mod table;
 mod truth;
 
+pub use agreement::{loop_agreement, loop_agreement_f1};
 pub use benchmark::{human_agreement, human_agreement_models, score_loops_file};
 pub use cuts::{Cut, CutExtractor, MIN_CUT_LENGTH_REL};
 pub use human::human_agreement_model;

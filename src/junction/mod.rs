@@ -145,6 +145,35 @@ pub struct Extraction {
     pub counters: Vec<(&'static str, f64)>,
 }
 
+impl Extraction {
+    /// The junctions of a prepared surface ([`crate::mesh::Prepared`]) on its input: points
+    /// and radii in the input's unit, vertex lists and labels on the input's vertices
+    /// (every copy of a welded vertex).
+    pub fn to_input(self, prepared: &crate::mesh::Prepared<'_>) -> Extraction {
+        let s = prepared.scale;
+        let junctions = self
+            .junctions
+            .into_iter()
+            .map(|j| {
+                let (vertices, weights) = prepared.list_to_input(&j.vertices, &j.weights);
+                Junction {
+                    center: j.center * s,
+                    radius: j.radius * s,
+                    loop_points: j.loop_points.into_iter().map(|p| p.map(|c| c * s)).collect(),
+                    vertices,
+                    weights,
+                    ..j
+                }
+            })
+            .collect();
+        Extraction {
+            junction_per_vertex: prepared.to_input(&self.junction_per_vertex),
+            junctions,
+            counters: self.counters,
+        }
+    }
+}
+
 /// Reference points r = p − f(p)·n ([JASD] §4.4.2 step 2): vertices pushed inward by their
 /// shape radius, near the medial axis.
 pub fn reference_points(mesh: &TriMesh, shape_radius: &[f32]) -> Vec<Vec3> {

@@ -121,7 +121,12 @@ pub fn concave_share(mesh: &TriMesh) -> f32 {
 /// [`bending`] of the mesh's connectivity with its vertices moved to `positions`, oriented by
 /// the area-weighted normals there ([`TriMesh::new`]'s, on the same faces).
 fn bending_at(mesh: &TriMesh, positions: &[[f32; 3]]) -> (f32, f32) {
-    let normals = super::area_weighted_normals(positions, mesh.triangles(), &mesh.degenerate);
+    let normals = super::area_weighted_normals(
+        positions,
+        mesh.triangles(),
+        &mesh.degenerate,
+        super::unit_scale(mesh.bbox_diagonal()),
+    );
     bending(mesh, positions, &normals)
 }
 

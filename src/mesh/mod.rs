@@ -12,9 +12,12 @@
 
 pub mod denoise;
 mod io;
+mod prepare;
 mod topology;
+mod weld;
 
 pub use io::read_mesh;
+pub use prepare::{Prepared, WELD_DISTANCE_REL};
 pub(crate) use topology::NearestFirst;
 pub use topology::{EdgeInfo, VertexAdjacency};
 
@@ -108,11 +111,19 @@ impl TriMesh {
                 }
             }
         }
+        let (bbox_min, bbox_max) =
+            vertices.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
+                (lo.min(Vec3::from(*p)), hi.max(Vec3::from(*p)))
+            });
+        // Areas and normals are computed at unit scale (times a power of two, which is exact),
+        // so that a mesh in kilometres or in micrometres has the same faces and normals as
+        // at scale 1: its cross products neither underflow nor overflow.
+        let unit = unit_scale((bbox_max - bbox_min).length());
         let degenerate: Vec<bool> = triangles
             .iter()
             .map(|&t| {
                 t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || {
-                    let c = face_cross(&vertices, t);
+                    let c = scaled_face_cross(&vertices, t, unit);
                     c.length_squared().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || !c.is_finite()
                 }
             })
@@ -121,11 +132,6 @@ impl TriMesh {
         if degenerate_faces == triangles.len() {
             return Err(JuncturaError::AllFacesDegenerate { face_count: triangles.len() });
         }
-
-        let (bbox_min, bbox_max) =
-            vertices.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
-                (lo.min(Vec3::from(*p)), hi.max(Vec3::from(*p)))
-            });
 
         // Components over non-degenerate faces, then orientation by signed volume.
         let (component_per_vertex, components) = topology::components(n, &triangles, &degenerate);
@@ -138,7 +144,7 @@ impl TriMesh {
             || {
                 rayon::join(
                     || VertexAdjacency::from_triangles(n, &triangles, &degenerate),
-                    || area_weighted_normals(&vertices, &triangles, &degenerate),
+                    || area_weighted_normals(&vertices, &triangles, &degenerate, unit),
                 )
             },
         );
@@ -211,6 +217,19 @@ impl TriMesh {
     pub fn diagnostics(&self) -> &MeshDiagnostics {
         &self.diagnostics
     }
+    /// The same mesh with every coordinate multiplied by `factor`, a power of two (as
+    /// [`unit_scale`] gives): exact, so the copy has the same faces, normals, topology and
+    /// diagnostics, without building them again.
+    pub fn scaled(&self, factor: f32) -> TriMesh {
+        let mut m = self.clone();
+        for p in &mut m.vertices {
+            *p = (Vec3::from(*p) * factor).to_array();
+        }
+        m.bbox_min *= factor;
+        m.bbox_max *= factor;
+        m
+    }
+
     /// Position of vertex `i` as a [`Vec3`].
     #[inline]
     pub fn position(&self, i: usize) -> Vec3 {
@@ -223,13 +242,31 @@ impl TriMesh {
     }
 }
 
-fn area_weighted_normals(v: &[[f32; 3]], t: &[[u32; 3]], degenerate: &[bool]) -> Vec<[f32; 3]> {
+/// The power of two nearest `1 / diagonal` (1 for a zero or non-finite diagonal): scaling a
+/// mesh by it is exact and brings its diagonal into [0.7, 1.42].
+pub fn unit_scale(diagonal: f32) -> f32 {
+    if !(diagonal.is_finite() && diagonal > 0.0) {
+        return 1.0;
+    }
+    let k = diagonal.log2().round().clamp(-120.0, 120.0) as i32;
+    2.0f32.powi(-k)
+}
+
+/// [`face_cross`] of the triangle's corners multiplied by `scale`.
+#[inline]
+fn scaled_face_cross(v: &[[f32; 3]], t: [u32; 3], scale: f32) -> Vec3 {
+    let p = |i: u32| Vec3::from(v[i as usize]) * scale;
+    let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+    (b - a).cross(c - a)
+}
+
+fn area_weighted_normals(v: &[[f32; 3]], t: &[[u32; 3]], degenerate: &[bool], scale: f32) -> Vec<[f32; 3]> {
     let mut acc = vec![Vec3::ZERO; v.len()];
     for (f, &tri) in t.iter().enumerate() {
         if degenerate[f] {
             continue;
         }
-        let c = face_cross(v, tri);
+        let c = scaled_face_cross(v, tri, scale);
         for &i in &tri {
             acc[i as usize] += c;
         }

@@ -1,0 +1,136 @@
+//! Meshes as real assets come: in any unit, split into copies along seams (a triangle soup
+//! at worst). The analysis gives them the junctions of the clean mesh.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "test code: a panic is a failure")]
+
+use glam::Vec3;
+use junctura::TriMesh;
+use junctura::analysis::{Analysis, AnalyzeParams, analyze};
+use junctura::eval::loop_agreement_f1;
+use junctura::progress::Silent;
+use junctura::shapes::Figure;
+
+fn figure() -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    Figure::humanoid(0.3, 0.0).mesh(0.05)
+}
+
+fn run(v: Vec<[f32; 3]>, t: Vec<[u32; 3]>) -> Analysis {
+    analyze(&TriMesh::new(v, t).unwrap(), &AnalyzeParams::new(), &Silent).unwrap()
+}
+
+fn loops(a: &Analysis) -> Vec<Vec<[f32; 3]>> {
+    a.extraction.junctions.iter().map(|j| j.loop_points.clone()).collect()
+}
+
+fn centres(a: &Analysis) -> Vec<Vec3> {
+    a.extraction.junctions.iter().map(|j| j.center).collect()
+}
+
+/// Every centre of `a` within `tol` of one of `b` and back (the same junctions, in any order).
+fn same_centres(a: &[Vec3], b: &[Vec3], tol: f32) -> bool {
+    let near = |p: &Vec3, set: &[Vec3]| set.iter().any(|q| q.distance(*p) <= tol);
+    a.len() == b.len() && a.iter().all(|p| near(p, b)) && b.iter().all(|p| near(p, a))
+}
+
+/// The figure in micrometres, metres and megametres has the same junctions, at the same
+/// places (relative to its size), with loops and radii scaled.
+#[test]
+fn a_mesh_in_any_unit_has_the_same_junctions() {
+    let (v, t) = figure();
+    let base = run(v.clone(), t.clone());
+    assert!(base.extraction.junctions.len() >= 4, "{}", base.extraction.junctions.len());
+    let diag = TriMesh::new(v.clone(), t.clone()).unwrap().bbox_diagonal();
+    for scale in [1e-6f32, 1e6, 0.001, 37.0] {
+        let scaled: Vec<[f32; 3]> = v.iter().map(|p| p.map(|c| c * scale)).collect();
+        let a = run(scaled, t.clone());
+        let back: Vec<Vec3> = centres(&a).into_iter().map(|c| c / scale).collect();
+        assert!(
+            same_centres(&back, &centres(&base), 1e-3 * diag),
+            "scale {scale}: {} junctions at {back:?}, {} at scale 1 at {:?}",
+            back.len(),
+            base.extraction.junctions.len(),
+            centres(&base)
+        );
+        // Rounding the coordinates to another unit moves a few rays across an edge: the
+        // shape radius is the same at almost every vertex, within ray noise at the others.
+        let mut rel: Vec<f32> =
+            a.shape_radius.iter().zip(&base.shape_radius).map(|(r, f)| (r / scale - f).abs() / f).collect();
+        rel.sort_by(f32::total_cmp);
+        let at = |q: f32| rel[((rel.len() - 1) as f32 * q) as usize];
+        assert!(
+            at(0.5) <= 1e-5 && at(0.99) <= 0.05,
+            "scale {scale}: relative shape radius change {} / {}",
+            at(0.5),
+            at(0.99)
+        );
+        let radii = |x: &Analysis| {
+            let mut r: Vec<f32> = x.extraction.junctions.iter().map(|j| j.radius).collect();
+            r.sort_by(f32::total_cmp);
+            r
+        };
+        for (r, q) in radii(&a).iter().zip(radii(&base)) {
+            assert!((r / scale - q).abs() <= 1e-3 * q, "scale {scale}: loop radius {} against {q}", r / scale);
+        }
+    }
+}
+
+/// A power-of-two unit changes no bit of the results, only their unit.
+#[test]
+fn a_power_of_two_unit_gives_the_same_bits() {
+    let (v, t) = figure();
+    let base = run(v.clone(), t.clone());
+    let a = run(v.iter().map(|p| p.map(|c| c * 1024.0)).collect(), t);
+    assert_eq!(a.extraction.junction_per_vertex, base.extraction.junction_per_vertex);
+    for (x, y) in a.shape_radius.iter().zip(&base.shape_radius) {
+        assert_eq!(*x, y * 1024.0);
+    }
+    for (j, k) in a.extraction.junctions.iter().zip(&base.extraction.junctions) {
+        assert_eq!(j.center, k.center * 1024.0);
+        assert_eq!(j.weights, k.weights);
+    }
+}
+
+/// The figure written as a triangle soup (every face with three vertices of its own, as an
+/// exporter splitting every edge writes it) is welded back: the same junctions as the
+/// welded mesh, the same shape radius on every copy, every copy of a junction's vertex in
+/// the junction, and the welded copies counted.
+#[test]
+fn a_triangle_soup_has_the_junctions_of_the_welded_mesh() {
+    let (v, t) = figure();
+    let welded = run(v.clone(), t.clone());
+    let soup_v: Vec<[f32; 3]> = t.iter().flat_map(|f| f.map(|i| v[i as usize])).collect();
+    let soup_t: Vec<[u32; 3]> = (0..t.len() as u32).map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect();
+    let soup = run(soup_v.clone(), soup_t);
+    // The figure's own mesh has a few coincident vertices too.
+    assert_eq!(soup.welded_vertices, soup_v.len() - v.len() + welded.welded_vertices);
+    assert!(welded.welded_vertices < 20, "{}", welded.welded_vertices);
+    // The soup's vertices come in another order, so each casts other rays (the ray spiral
+    // turns with the vertex index): the junctions are the same up to ray noise, which moves
+    // the neck's loop.
+    let diag = TriMesh::new(v.clone(), t.clone()).unwrap().bbox_diagonal();
+    let f1 = loop_agreement_f1(&loops(&soup), &loops(&welded), f64::from(diag));
+    println!("soup against welded: F1 {f1:.3}; centres {:?} against {:?}", centres(&soup), centres(&welded));
+    assert_eq!(soup.extraction.junctions.len(), welded.extraction.junctions.len());
+    assert!(f1 >= 0.79, "F1 {f1}");
+    // Copies of a position: the same shape radius and label, each in every junction of
+    // the others, with the same weight.
+    let mut copies: std::collections::HashMap<[u32; 3], Vec<usize>> = std::collections::HashMap::new();
+    for (k, p) in soup_v.iter().enumerate() {
+        copies.entry(p.map(f32::to_bits)).or_default().push(k);
+    }
+    for group in copies.values() {
+        for &k in group {
+            assert_eq!(soup.shape_radius[k], soup.shape_radius[group[0]]);
+            assert_eq!(soup.extraction.junction_per_vertex[k], soup.extraction.junction_per_vertex[group[0]]);
+        }
+    }
+    // Every copy of a junction's vertex is in the junction, with its weight.
+    for j in &soup.extraction.junctions {
+        for (&k, &w) in j.vertices.iter().zip(&j.weights) {
+            for &c in &copies[&soup_v[k as usize].map(f32::to_bits)] {
+                let at = j.vertices.binary_search(&(c as u32)).expect("every copy listed");
+                assert_eq!(j.weights[at], w);
+            }
+        }
+    }
+}
