@@ -3,9 +3,12 @@
 `run_analysis` and `run_extraction` call `junctura.analyze` / `junctura.extract_junctions`
 and turn the result into `Outputs`: per-vertex arrays for the *original* vertices of
 the object (carried over from the analysed vertices when a modifier changed the
-topology) and one `Loop` per junction. `AnalysisJob` runs the analysis in a worker
-thread for the interactive operator; the Rust side releases the GIL, reports progress
-through a callback and stops when its `CancelToken` is cancelled.
+topology) and one `Loop` per junction. A junction that no original vertex belongs to
+(it lies only on geometry a modifier generates, such as a Mirror modifier's other
+half) is left out, and the junctions kept are numbered 0, 1, ... in the core's order.
+`AnalysisJob` runs the analysis in a worker thread for the interactive operator; the
+Rust side releases the GIL, reports progress through a callback and stops when its
+`CancelToken` is cancelled.
 """
 
 import threading
@@ -78,7 +81,12 @@ class Loop:
 
 @dataclass
 class Outputs:
-    """What gets written into the object, per original vertex and per junction."""
+    """What gets written into the object, per original vertex and per junction.
+
+    `weights[k]` and `loops[k]` belong to junction k, the id in `junction_per_vertex`;
+    `left_out` counts the junctions of the core's result that no original vertex
+    belongs to, which are in none of these.
+    """
 
     shape_radius: np.ndarray
     descriptor: np.ndarray
@@ -86,6 +94,7 @@ class Outputs:
     weights: list = field(default_factory=list)
     loops: list = field(default_factory=list)
     diagnostics: dict = field(default_factory=dict)
+    left_out: int = 0
 
 
 def run_analysis(arrays, params, progress=None, cancel=None):
@@ -129,7 +138,11 @@ def _check_faces(arrays):
 
 
 def outputs_from_result(result, arrays):
-    """Carry a junctura result over to the original vertices of the object."""
+    """Carry a junctura result over to the original vertices of the object.
+
+    Junctions that keep no original vertex (in `junction_per_vertex`) are left out and
+    the others renumbered in order, so every junction written has vertices to select.
+    """
     n = len(arrays.vertices)
     m = arrays.to_original
 
@@ -141,10 +154,17 @@ def outputs_from_result(result, arrays):
             )
         return values if m is None else values[m]
 
-    junction_per_vertex = per_original(result.junction_per_vertex).astype(np.int32)
+    found = per_original(result.junction_per_vertex).astype(np.int32)
+    count = len(result.junctions)
+    sizes = np.bincount(found[found >= 0], minlength=count)
+    kept = [j for j in result.junctions if sizes[int(j.index)] > 0]
+    # New ids: kept junctions 0, 1, ... in order; -1 for the rest (and for -1 itself).
+    renumber = np.full(count + 1, -1, dtype=np.int32)
+    for new_id, j in enumerate(kept):
+        renumber[int(j.index)] = new_id
+    junction_per_vertex = renumber[found]
     weights, loops = [], []
-    for j in result.junctions:
-        k = int(j.index)
+    for new_id, j in enumerate(kept):
         dense = np.zeros(n, dtype=np.float32)
         dense[np.asarray(j.vertices, dtype=np.int64)] = np.asarray(
             j.weights, dtype=np.float32
@@ -152,12 +172,12 @@ def outputs_from_result(result, arrays):
         weights.append(per_original(dense))
         loops.append(
             Loop(
-                junction_id=k,
+                junction_id=new_id,
                 points=np.asarray(j.loop, dtype=np.float32).reshape(-1, 3),
                 center=np.asarray(j.center, dtype=np.float32),
                 normal=np.asarray(j.normal, dtype=np.float32),
                 radius=float(j.radius),
-                vertex_count=int((junction_per_vertex == k).sum()),
+                vertex_count=int(sizes[int(j.index)]),
             )
         )
     return Outputs(
@@ -167,6 +187,7 @@ def outputs_from_result(result, arrays):
         weights=weights,
         loops=loops,
         diagnostics=dict(result.diagnostics),
+        left_out=count - len(kept),
     )
 
 
@@ -194,6 +215,11 @@ class AnalysisJob(threading.Thread):
     def cancel(self):
         """Ask the analysis to stop; it then fails with "the analysis was cancelled"."""
         self._token.cancel()
+
+    @property
+    def cancelled(self):
+        """True once `cancel()` was called (even if the analysis had already ended)."""
+        return bool(self._token.cancelled)
 
     def run(self):
         """Thread body: keeps the result or the error for the main thread."""

@@ -7,7 +7,8 @@ whose names are part of its interface:
 - POINT attributes `junctura_shape_radius`, `junctura_descriptor` (FLOAT) and
   `junctura_junction` (INT, the junction id per vertex, -1 outside every junction);
 - the colour attribute `junctura_color` (FLOAT_COLOR, POINT), active and render colour;
-- vertex groups `junctura_junction_00`, `junctura_junction_01`, ...;
+- vertex groups `junctura_junction_00`, `junctura_junction_01`, ... (none for a
+  junction without a vertex of weight above 0: no group is ever empty);
 - one curve object per junction, `<object>.junction_loop_00`, ..., parented to the
   mesh object, in the collection `<object> junctura`;
 - the custom property `junctura_run` on the mesh object (the parameters of the run and
@@ -25,7 +26,7 @@ removed first.
 """
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import bpy
 import numpy as np
@@ -73,13 +74,15 @@ class MeshArrays:
 
     `to_original` is None when the analysed vertices are the object's own vertices;
     otherwise (a modifier changed the topology) it maps each original vertex to the
-    analysed vertex whose results it takes, (N_original,) int64.
+    analysed vertex whose results it takes, (N_original,) int64. `shape` says which
+    shape of a mesh with shape keys was read (see `shape_state`).
     """
 
     vertices: np.ndarray
     triangles: np.ndarray
     original_vertex_count: int
     to_original: np.ndarray | None = None
+    shape: dict = field(default_factory=lambda: {"kind": "mesh"})
 
 
 def read_positions(me):
@@ -110,15 +113,23 @@ def read_mesh(ob, depsgraph=None):
 
     With a depsgraph the evaluated mesh (modifiers, shape keys) is analysed; if its
     vertex count differs from the original one, each original vertex is mapped to its
-    nearest evaluated vertex (see `MeshArrays.to_original`).
+    nearest evaluated vertex (see `MeshArrays.to_original`). An object the depsgraph
+    does not evaluate (disabled in viewports, or outside the view layer) is read as it
+    is when it has no modifier or shape key to apply, and raises ValueError otherwise.
     """
     from .nearest import nearest_point
 
     me = ob.data
     original = read_positions(me)
     if depsgraph is None:
-        return MeshArrays(original, read_triangles(me), len(original))
+        shape = shape_state(ob, evaluated=False)
+        return MeshArrays(original, read_triangles(me), len(original), shape=shape)
     ob_eval = ob.evaluated_get(depsgraph)
+    if not ob_eval.is_evaluated:
+        _check_nothing_to_evaluate(ob)
+        shape = shape_state(ob, evaluated=False)
+        return MeshArrays(original, read_triangles(me), len(original), shape=shape)
+    shape = shape_state(ob, evaluated=True)
     me_eval = ob_eval.to_mesh()
     try:
         vertices = read_positions(me_eval)
@@ -126,13 +137,56 @@ def read_mesh(ob, depsgraph=None):
     finally:
         ob_eval.to_mesh_clear()
     if len(vertices) == len(original):
-        return MeshArrays(vertices, triangles, len(original))
+        return MeshArrays(vertices, triangles, len(original), shape=shape)
     to_original = None
     if len(vertices) and len(original):
         to_original = nearest_point(
             vertices, original, _mean_edge_length(vertices, triangles)
         )
-    return MeshArrays(vertices, triangles, len(original), to_original)
+    return MeshArrays(vertices, triangles, len(original), to_original, shape)
+
+
+def _check_nothing_to_evaluate(ob):
+    modifiers = [m.name for m in ob.modifiers if m.show_viewport]
+    keys = ob.data.shape_keys
+    if not modifiers and (keys is None or len(keys.key_blocks) < 2):
+        return
+    what = "modifiers" if modifiers else "shape keys"
+    raise ValueError(
+        f'Blender does not evaluate "{ob.name}" (it is disabled in viewports or not in '
+        f"the view layer), so its {what} cannot be applied: enable it in the viewport "
+        "and the view layer, or turn Use Modifiers off"
+    )
+
+
+def shape_state(ob, evaluated):
+    """Which shape of `ob`'s mesh is read: a dict for the run record.
+
+    `kind` is "mesh" (no shape keys), "basis" (the reference shape, shape keys not
+    applied: read without modifiers), "mix" (the relative shape keys mixed by their
+    values: `keys` maps each applied key to its value, empty when none has a value),
+    "pinned" (the active key alone, Shape Key Lock) or "absolute" (absolute keys at
+    `eval_time`). `basis` names the reference key.
+    """
+    key = ob.data.shape_keys
+    if key is None or len(key.key_blocks) == 0:
+        return {"kind": "mesh"}
+    basis = key.reference_key.name
+    if len(key.key_blocks) == 1:
+        return {"kind": "mix", "basis": basis, "keys": {}}
+    if not evaluated:
+        return {"kind": "basis", "basis": basis}
+    if not key.use_relative:
+        return {"kind": "absolute", "basis": basis, "eval_time": float(key.eval_time)}
+    active = ob.active_shape_key
+    if ob.show_only_shape_key and active is not None:
+        return {"kind": "pinned", "basis": basis, "keys": {active.name: 1.0}}
+    keys = {
+        b.name: float(b.value)
+        for b in key.key_blocks
+        if b.name != basis and not b.mute and b.value != 0.0
+    }
+    return {"kind": "mix", "basis": basis, "keys": keys}
 
 
 def _mean_edge_length(vertices, triangles):
@@ -219,8 +273,10 @@ def write_color_attribute(me, name, rgba):
 
 def _check_length(me, name, n):
     if n != len(me.vertices):
+        count = len(me.vertices)
         raise ValueError(
-            f"{name} has {n} values but the mesh {me.name!r} has {len(me.vertices)} vertices"
+            f"{name} has {n} value{'s' if n != 1 else ''} but the mesh {me.name!r} has "
+            f"{count} {'vertex' if count == 1 else 'vertices'}"
         )
 
 
@@ -228,24 +284,32 @@ def write_vertex_groups(ob, weights_per_group):
     """Replace the `junctura_junction_NN` vertex groups with dense weights.
 
     `weights_per_group` holds one (N,) float array per junction; vertices with weight
-    0 are not added. Weights are written exactly (float32) through a temporary FLOAT
+    0 are not added, and a junction with no weight above 0 gets no group (an empty
+    group would select nothing). Weights are written exactly (float32) through a temporary FLOAT
     POINT attribute converted by `geometry.attribute_convert(mode='VERTEX_GROUP')`:
     about 24 ms per group on 100k vertices, where one `VertexGroup.add` call per vertex
     costs 390 ms for 8 groups. If that operator cannot run, weights are quantised to
-    1/1024 and added with one `VertexGroup.add` call per distinct level. The user's
-    active vertex group is kept.
+    1/1024 (any weight above 0 to at least 1/1024) and added with one `VertexGroup.add`
+    call per distinct level. The user's active vertex group is kept. Returns one name
+    per junction: its group's, or "" for none.
     """
     me = ob.data
     active = ob.vertex_groups.active.name if ob.vertex_groups.active else None
     remove_vertex_groups(ob)
+    names = []
     for k, w in enumerate(weights_per_group):
         name = group_name(k)
         w = np.ascontiguousarray(w, dtype=np.float32).ravel()
         _check_length(me, name, len(w))
+        if not (w > 0).any():
+            names.append("")
+            continue
         if not _vertex_group_by_attribute(ob, name, w):
             _vertex_group_quantised(ob, name, w)
+        names.append(name)
     if active is not None and active in ob.vertex_groups:
         ob.vertex_groups.active_index = ob.vertex_groups[active].index
+    return names
 
 
 def _vertex_group_by_attribute(ob, name, w):
@@ -274,6 +338,7 @@ def _vertex_group_by_attribute(ob, name, w):
 def _vertex_group_quantised(ob, name, w):
     vg = ob.vertex_groups.new(name=name)
     levels = np.round(np.clip(w, 0.0, 1.0) * 1024).astype(np.int64)
+    levels[(w > 0) & (levels == 0)] = 1
     members = np.flatnonzero(levels > 0)
     order = np.argsort(levels[members], kind="stable")
     members = members[order]

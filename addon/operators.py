@@ -5,6 +5,9 @@ mode for the duration and returns to it). The order is that of rigify's Generate
 checks first, then the work, errors reported as `{'ERROR'}` with `{'CANCELLED'}`,
 an INFO report on success, the mode restored in `finally`. Nothing is written before
 the analysis has succeeded, so a failed or cancelled run leaves the file as it was.
+Objects whose outputs cannot be written are refused before anything is read: linked
+from a library, a mesh shared by several objects (their outputs would mix), an
+analysis of the object already running.
 
 `mesh.junctura_analyze` runs synchronously in `execute()` (scripts, `--background`,
 redo-last). Invoked from the interface it reads the mesh, runs the analysis on a worker
@@ -29,20 +32,83 @@ class OperatorError(Exception):
     """A check failed; the message is reported to the user."""
 
 
-def active_mesh(context):
-    """The active object if it is a mesh that can be written to, else OperatorError."""
+# What the messages call an object of each type that is not a mesh.
+_TYPE_NOUNS = {
+    "ARMATURE": "an armature",
+    "CAMERA": "a camera",
+    "CURVE": "a curve",
+    "CURVES": "a hair curves object",
+    "EMPTY": "an empty",
+    "FONT": "a text object",
+    "GPENCIL": "a Grease Pencil object",
+    "GREASEPENCIL": "a Grease Pencil object",
+    "LATTICE": "a lattice",
+    "LIGHT": "a light",
+    "LIGHT_PROBE": "a light probe",
+    "META": "a metaball",
+    "POINTCLOUD": "a point cloud",
+    "SPEAKER": "a speaker",
+    "SURFACE": "a surface",
+    "VOLUME": "a volume",
+}
+
+
+def type_noun(object_type):
+    """An object type as a noun with its article: "an empty", "a curve", ..."""
+    noun = _TYPE_NOUNS.get(object_type)
+    if noun is None:
+        name = object_type.lower().replace("_", " ")
+        noun = f"{'an' if name[:1] in 'aeiou' else 'a'} {name} object"
+    return noun
+
+
+def plural(count, noun, many=None):
+    """`count noun`, with the plural for any count but 1: "1 junction", "2 junctions"."""
+    return f"{count} {noun if count == 1 else (many or noun + 's')}"
+
+
+def active_mesh(context, write=True):
+    """The active object if it is a mesh (that can be written to, if `write`), else
+    OperatorError."""
     ob = context.active_object
     if ob is None:
         raise OperatorError("there is no active object: select a mesh object")
     if ob.type != "MESH":
         raise OperatorError(
-            f'the active object "{ob.name}" is a {ob.type.lower()}, not a mesh'
+            f'the active object "{ob.name}" is {type_noun(ob.type)}, not a mesh'
         )
-    if ob.library is not None or ob.data.library is not None:
-        raise OperatorError(f'the mesh object "{ob.name}" is linked from a library')
-    if ob.name in _RUNNING:
-        raise OperatorError(f'an analysis of "{ob.name}" is already running')
+    if write:
+        problem = write_problem(ob)
+        if problem is not None:
+            raise OperatorError(problem)
     return ob
+
+
+def write_problem(ob):
+    """Why the outputs cannot be written into the mesh object `ob`, or None."""
+    if ob.library is not None:
+        return (
+            f'the object "{ob.name}" is linked from the library "{ob.library.filepath}", '
+            "so it cannot be changed: make it local (Object > Relations > Make Local) "
+            "to analyse it"
+        )
+    if ob.data.library is not None:
+        return (
+            f'the mesh "{ob.data.name}" of "{ob.name}" is linked from the library '
+            f'"{ob.data.library.filepath}", so it cannot be changed: make it local '
+            "(Object > Relations > Make Local > Selected Objects and Data) to analyse it"
+        )
+    users = [o.name for o in bpy.data.objects if o.data == ob.data]
+    if len(users) > 1:
+        names = ", ".join(f'"{n}"' for n in sorted(users))
+        return (
+            f'the mesh "{ob.data.name}" of "{ob.name}" is shared by {len(users)} objects '
+            f"({names}), whose outputs would mix: make it single-user (Object > "
+            "Relations > Make Single User > Object & Data) first"
+        )
+    if ob.name in _RUNNING:
+        return f'an analysis of "{ob.name}" is already running'
+    return None
 
 
 @contextmanager
@@ -74,15 +140,18 @@ def _bevel_depth(context, arrays):
     return rel * diagonal
 
 
-def _run_record(params, arrays, outputs):
+def _run_record(params, arrays, outputs, groups):
     p = dict(params)
     return {
         "parameters": p,
         "vertex_count": int(arrays.original_vertex_count),
         "analysed_vertex_count": len(arrays.vertices),
         "mapping": "identity" if arrays.to_original is None else "nearest_vertex",
+        "shape": dict(arrays.shape),
         "junction_radius": [float(loop.radius) for loop in outputs.loops],
         "junction_vertex_count": [int(loop.vertex_count) for loop in outputs.loops],
+        "junction_group": list(groups),
+        "junctions_left_out": int(outputs.left_out),
     }
 
 
@@ -101,15 +170,36 @@ def write_outputs(context, ob, arrays, outputs, params, fields=True):
     mesh_io.write_point_attribute(
         me, mesh_io.JUNCTION, outputs.junction_per_vertex, "INT"
     )
-    mesh_io.write_vertex_groups(ob, outputs.weights)
+    groups = mesh_io.write_vertex_groups(ob, outputs.weights)
     mesh_io.write_loops(ob, outputs.loops, _bevel_depth(context, arrays))
-    ob[mesh_io.RUN] = _run_record(params, arrays, outputs)
+    ob[mesh_io.RUN] = _run_record(params, arrays, outputs, groups)
     me.update()
 
 
-def _summary(ob, outputs):
+def describe_shape(shape):
+    """The shape a run analysed, in words ("" for a mesh without shape keys)."""
+    kind = shape.get("kind", "mesh")
+    basis = shape.get("basis", "")
+    keys = dict(shape.get("keys", {}))
+    if kind == "basis":
+        return f'its basis shape "{basis}" (Use Modifiers is off, so no shape key is applied)'
+    if kind == "pinned":
+        return (
+            f'its shape key "{next(iter(keys), "")}" alone (pinned with Shape Key Lock)'
+        )
+    if kind == "absolute":
+        return f"its absolute shape keys at evaluation time {shape.get('eval_time', 0.0):g}"
+    if kind == "mix" and keys:
+        mix = ", ".join(f'"{name}" at {value:.2f}' for name, value in keys.items())
+        return f"the mix of its shape keys: {mix}"
+    if kind == "mix":
+        return f'its basis shape "{basis}" (no other shape key has a value)'
+    return ""
+
+
+def _summary(ob, outputs, record=None):
     n = len(outputs.loops)
-    text = f'found {n} junction{"s" if n != 1 else ""} on "{ob.name}"'
+    text = f'found {plural(n, "junction")} on "{ob.name}"'
     passes = int(outputs.diagnostics.get("denoise_passes", 0))
     if passes:
         removed = 100.0 * float(outputs.diagnostics.get("noise_removed", 0.0))
@@ -117,7 +207,35 @@ def _summary(ob, outputs):
             f" (the mesh was noisy: analysed after {passes} smoothing passes, which moved the"
             f" vertices by {removed:.1f}% of its size; the object is unchanged)"
         )
+    if record is None:
+        return text
+    shape = describe_shape(record.get("shape", {}))
+    if shape:
+        text += f"; analysed {shape}"
+    left_out = int(record.get("junctions_left_out", 0))
+    if left_out:
+        text += (
+            f"; left out {plural(left_out, 'junction')} with none of the object's"
+            " vertices (on geometry its modifiers generate)"
+        )
+    no_group = [
+        f"{k:02d}" for k, g in enumerate(record.get("junction_group", [])) if not g
+    ]
+    if no_group:
+        text += (
+            f"; {'junction' if len(no_group) == 1 else 'junctions'} {listing(no_group)} "
+            f"{'has' if len(no_group) == 1 else 'have'} no vertex group"
+            " (no vertex with a weight above 0)"
+        )
     return text
+
+
+def listing(words):
+    """Words joined as in a sentence: "a", "a and b", "a, b and c"."""
+    words = list(words)
+    if len(words) < 2:
+        return "".join(words)
+    return f"{', '.join(words[:-1])} and {words[-1]}"
 
 
 class MESH_OT_junctura_analyze(AnalysisProperties, bpy.types.Operator):
@@ -139,7 +257,7 @@ class MESH_OT_junctura_analyze(AnalysisProperties, bpy.types.Operator):
         except (OperatorError, ValueError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
-        self.report({"INFO"}, _summary(ob, outputs))
+        self.report({"INFO"}, _summary(ob, outputs, ob[mesh_io.RUN]))
         return {"FINISHED"}
 
     def invoke(self, context, event):
@@ -186,6 +304,9 @@ class MESH_OT_junctura_analyze(AnalysisProperties, bpy.types.Operator):
         _RUNNING.discard(self._object_name)
         job = self._job
         try:
+            if job.cancelled:
+                # Esc was pressed: nothing is written, even if the analysis had ended.
+                raise OperatorError("the analysis was cancelled")
             if job.error is not None:
                 raise job.error
             ob = bpy.data.objects.get(self._object_name)
@@ -193,12 +314,15 @@ class MESH_OT_junctura_analyze(AnalysisProperties, bpy.types.Operator):
                 raise OperatorError(f'the object "{self._object_name}" is gone')
             if len(ob.data.vertices) != job.arrays.original_vertex_count:
                 raise OperatorError(f'the mesh "{ob.name}" changed during the analysis')
+            problem = write_problem(ob)
+            if problem is not None:
+                raise OperatorError(problem)
             with _active(context, ob), object_mode(ob):
                 write_outputs(context, ob, job.arrays, job.outputs, self._params)
         except (OperatorError, ValueError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
-        self.report({"INFO"}, _summary(ob, job.outputs))
+        self.report({"INFO"}, _summary(ob, job.outputs, ob[mesh_io.RUN]))
         return {"FINISHED"}
 
     def cancel(self, context):
@@ -245,6 +369,14 @@ def extract(context, ob, params):
         raise OperatorError(
             f'the mesh "{ob.name}" changed since its analysis: run Analyze again'
         )
+    recorded = record.get("shape")
+    recorded = recorded.to_dict() if hasattr(recorded, "to_dict") else recorded
+    if recorded is not None and recorded != arrays.shape:
+        raise OperatorError(
+            f'the shape keys of "{ob.name}" changed since its analysis (it analysed '
+            f"{describe_shape(recorded) or 'no shape key'}, now "
+            f"{describe_shape(arrays.shape) or 'no shape key'}): run Analyze again"
+        )
     run_params.update({k: params[k] for k in analysis.EXTRACTION_KEYS})
     outputs = analysis.run_extraction(arrays, radius, descriptor, run_params)
     write_outputs(context, ob, arrays, outputs, run_params, fields=False)
@@ -274,7 +406,7 @@ class MESH_OT_junctura_extract(bpy.types.Operator):
         except (OperatorError, ValueError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
-        self.report({"INFO"}, _summary(ob, outputs))
+        self.report({"INFO"}, _summary(ob, outputs, ob[mesh_io.RUN]))
         return {"FINISHED"}
 
 
@@ -287,7 +419,7 @@ def live_reextract(context, settings):
     ob = context.active_object
     if ob is None or ob.type != "MESH" or mesh_io.RUN not in ob or ob.mode != "OBJECT":
         return
-    if ob.name in _RUNNING or ob.library is not None or ob.data.library is not None:
+    if write_problem(ob) is not None:
         return
     params = {k: getattr(settings, k) for k in analysis.EXTRACTION_KEYS}
     try:
@@ -313,7 +445,13 @@ class MESH_OT_junctura_clear(bpy.types.Operator):
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         n = len(found.attributes) + len(found.vertex_groups) + len(found.loop_objects)
-        self.report({"INFO"}, f'removed {n} junctura outputs from "{ob.name}"')
+        n += int(found.has_run)
+        if found.is_empty():
+            self.report({"INFO"}, f'"{ob.name}" has no Junctura outputs to remove')
+        else:
+            self.report(
+                {"INFO"}, f'removed {plural(n, "Junctura output")} from "{ob.name}"'
+            )
         return {"FINISHED"}
 
 
@@ -332,7 +470,10 @@ class MESH_OT_junctura_select_junction(bpy.types.Operator):
     def execute(self, context):
         """Select junction `index` (from `junctura_junction`) and enter edit mode."""
         try:
-            ob = active_mesh(context)
+            ob = active_mesh(context, write=False)
+            if ob.library is not None or ob.data.library is not None:
+                raise OperatorError(write_problem(ob))
+            mode = ob.mode
             with object_mode(ob):
                 ids = mesh_io.read_point_attribute(ob.data, mesh_io.JUNCTION, "INT")
                 if ids is None:
@@ -342,6 +483,12 @@ class MESH_OT_junctura_select_junction(bpy.types.Operator):
                 mask = ids == self.index
                 if not mask.any():
                     raise OperatorError(f'"{ob.name}" has no junction {self.index}')
+                if mode != "EDIT" and not bpy.ops.object.mode_set.poll():
+                    raise OperatorError(
+                        f'"{ob.name}" cannot enter edit mode (it is disabled in the '
+                        f"viewport), so junction {self.index:02d} cannot be selected: "
+                        "enable it in the viewport first"
+                    )
                 mesh_io.select_vertices(ob.data, mask)
                 group = mesh_io.group_name(self.index)
                 if group in ob.vertex_groups:

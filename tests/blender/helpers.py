@@ -1,5 +1,7 @@
 """Helpers for the Blender tests: meshes from numpy, geometry checks, file snapshots."""
 
+import hashlib
+
 import bpy
 import numpy as np
 
@@ -164,6 +166,63 @@ def snapshot():
             (c.name, tuple(sorted(o.name for o in c.objects)))
             for c in bpy.data.collections
         ),
+    }
+
+
+def _digest(data):
+    return hashlib.sha256(np.ascontiguousarray(data).tobytes()).hexdigest()[:16]
+
+
+def snapshot_text():
+    """`snapshot()` as text (positions hashed), to compare across processes."""
+    snap = snapshot()
+    for mesh in snap["meshes"].values():
+        mesh["positions"] = _digest(np.frombuffer(mesh["positions"], np.uint8))
+    return repr(snap)
+
+
+def outputs_state(ob):
+    """What the add-on wrote on `ob`, as comparable plain data: every `junctura_*`
+    attribute's values, every `junctura_junction_NN` group's weights, every loop curve
+    (parent, collection, custom properties, points) and the run record."""
+    me = ob.data
+    attributes = {}
+    for a in me.attributes:
+        if a.name.startswith("junctura_"):
+            width = 4 if a.data_type == "FLOAT_COLOR" else 1
+            dtype = np.int32 if a.data_type == "INT" else np.float32
+            out = np.empty(len(a.data) * width, dtype)
+            me.attributes[a.name].data.foreach_get(
+                "color" if width == 4 else "value", out
+            )
+            attributes[a.name] = (a.domain, a.data_type, _digest(out))
+    groups = {}
+    for g in ob.vertex_groups:
+        if g.name.startswith("junctura_"):
+            w, member = vertex_group_weights(ob, g.name)
+            groups[g.name] = (_digest(member), _digest(w))
+    curves = {}
+    for c in bpy.data.objects:
+        if "junctura_junction_id" in c:
+            (spline,) = c.data.splines
+            co = np.empty(len(spline.points) * 4, np.float32)
+            spline.points.foreach_get("co", co)
+            props = c.keys()
+            curves[c.name] = (
+                c.parent.name if c.parent else None,
+                sorted(x.name for x in c.users_collection),
+                {
+                    k: c[k] if isinstance(c[k], int | float) else list(c[k])
+                    for k in props
+                },
+                _digest(co),
+            )
+    run = ob.get("junctura_run")
+    return {
+        "attributes": attributes,
+        "groups": groups,
+        "curves": {k: v for k, v in curves.items() if v[0] == ob.name},
+        "run": run.to_dict() if run is not None else None,
     }
 
 

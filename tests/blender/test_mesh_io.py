@@ -178,6 +178,24 @@ def test_vertex_groups_quantised_fallback(io, figure):
     assert np.abs(got - w).max() <= 0.5 / 1024 + 1e-7
 
 
+def test_a_junction_without_weights_above_0_gets_no_vertex_group(io, figure):
+    n = len(figure.data.vertices)
+    w = np.zeros(n, np.float32)
+    w[:10] = 0.5
+    names = io.write_vertex_groups(figure, [w, np.zeros(n, np.float32), w])
+    assert names == ["junctura_junction_00", "", "junctura_junction_02"]
+    assert [g.name for g in figure.vertex_groups] == [
+        "junctura_junction_00",
+        "junctura_junction_02",
+    ]
+    # The quantised fallback keeps a weight too small for its 1/1024 steps.
+    tiny = np.zeros(n, np.float32)
+    tiny[3] = 1e-5
+    io._vertex_group_quantised(figure, "junctura_junction_05", tiny)
+    got, member = vertex_group_weights(figure, "junctura_junction_05")
+    assert member.sum() == 1 and member[3] and got[3] == pytest.approx(1 / 1024)
+
+
 def test_loops_are_parented_closed_polylines_that_follow_the_transform(
     io, analysis, figure
 ):
