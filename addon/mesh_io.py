@@ -285,8 +285,8 @@ def write_vertex_groups(ob, weights_per_group):
 
     `weights_per_group` holds one (N,) float array per junction; vertices with weight
     0 are not added, and a junction with no weight above 0 gets no group (an empty
-    group would select nothing). Weights are written exactly (float32) through a temporary FLOAT
-    POINT attribute converted by `geometry.attribute_convert(mode='VERTEX_GROUP')`:
+    group would select nothing). Weights are written exactly (float32) through a
+    temporary FLOAT POINT attribute converted by `geometry.attribute_convert(mode='VERTEX_GROUP')`:
     about 24 ms per group on 100k vertices, where one `VertexGroup.add` call per vertex
     costs 390 ms for 8 groups. If that operator cannot run, weights are quantised to
     1/1024 (any weight above 0 to at least 1/1024) and added with one `VertexGroup.add`

@@ -182,7 +182,10 @@ def describe_shape(shape):
     basis = shape.get("basis", "")
     keys = dict(shape.get("keys", {}))
     if kind == "basis":
-        return f'its basis shape "{basis}" (Use Modifiers is off, so no shape key is applied)'
+        return (
+            f'its basis shape "{basis}"'
+            " (Use Modifiers is off, so no shape key is applied)"
+        )
     if kind == "pinned":
         return (
             f'its shape key "{next(iter(keys), "")}" alone (pinned with Shape Key Lock)'
@@ -203,8 +206,9 @@ def _summary(ob, outputs, record=None):
     passes = int(outputs.diagnostics.get("denoise_passes", 0))
     if passes:
         removed = 100.0 * float(outputs.diagnostics.get("noise_removed", 0.0))
+        smoothing = plural(passes, "smoothing pass", "smoothing passes")
         text += (
-            f" (the mesh was noisy: analysed after {passes} smoothing passes, which moved the"
+            f" (the mesh was noisy: analysed after {smoothing}, which moved the"
             f" vertices by {removed:.1f}% of its size; the object is unchanged)"
         )
     if record is None:

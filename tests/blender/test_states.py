@@ -374,7 +374,8 @@ def test_a_junction_without_weighted_vertices_gets_no_vertex_group(
     a = core.analyze(
         positions(ob.data), installed.mesh_io.read_triangles(ob.data), **kw
     )
-    unweighted = [j.index for j in a.junctions if not (np.asarray(j.weights) > 0).any()]
+    listed = [j for j in a.junctions if (a.junction_per_vertex == j.index).any()]
+    unweighted = [k for k, j in enumerate(listed) if not (j.weights > 0).any()]
     groups = list(ob["junctura_run"]["junction_group"])
     assert [k for k, g in enumerate(groups) if not g] == unweighted
     out = capfd.readouterr().out
