@@ -136,6 +136,9 @@ pub struct Analysis {
     pub welded_vertices: usize,
 }
 
+/// Seconds per stage, by name, in order.
+pub type Timings = Vec<(&'static str, f64)>;
+
 /// The seed of the `random` control.
 pub const RANDOM_SEED: u64 = 20_240_917;
 
@@ -269,7 +272,7 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     Ok(Analysis {
         shape_radius: prepared.to_input(&a.shape_radius).into_iter().map(|f| f * s).collect(),
         descriptor: prepared.to_input(&a.descriptor).into_iter().map(|d| d * unit).collect(),
-        extraction: a.extraction.to_input(&prepared),
+        extraction: a.extraction.to_input(&prepared, if params.extract.method == Method::Paper { unit } else { 1.0 }),
         welded_vertices: prepared.welded_vertices,
         ..a
     })
@@ -376,7 +379,7 @@ pub fn extract(
     params: &ExtractParams,
     denoise: Denoise,
     monitor: &dyn Monitor,
-) -> Result<(Extraction, DenoiseInfo, Vec<(&'static str, f64)>)> {
+) -> Result<(Extraction, DenoiseInfo, Timings)> {
     params.validate()?;
     for (name, x) in [("shape_radius", shape_radius), ("descriptor", descriptor)] {
         if x.len() != mesh.vertex_count() {
@@ -401,7 +404,8 @@ pub fn extract(
     let params = ExtractParams { removed_noise: info.removed, ..*params };
     let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&prepared.mesh), &f, &d, &params)?;
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
-    Ok((e.to_input(&prepared), info, timings))
+    // The descriptor came in the input's unit: so do the paper method's scores.
+    Ok((e.to_input(&prepared, 1.0), info, timings))
 }
 
 /// Maps a stage's [0, 1] progress into [lo, hi] of the whole run.

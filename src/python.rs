@@ -287,6 +287,7 @@ fn mesh_diagnostics<'py>(
     out.set_item("isolated_vertices", d.isolated_vertices)?;
     out.set_item("components", d.components)?;
     out.set_item("flipped_components", d.flipped_components)?;
+    out.set_item("reoriented_faces", d.reoriented_faces)?;
     Ok(out)
 }
 
@@ -403,6 +404,7 @@ fn build_analysis<'py>(
         ("isolated_vertices", d.isolated_vertices),
         ("components", d.components),
         ("flipped_components", d.flipped_components),
+        ("reoriented_faces", d.reoriented_faces),
     ] {
         diag.set_item(k, v)?;
     }

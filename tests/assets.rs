@@ -105,13 +105,14 @@ fn a_triangle_soup_has_the_junctions_of_the_welded_mesh() {
     assert_eq!(soup.welded_vertices, soup_v.len() - v.len() + welded.welded_vertices);
     assert!(welded.welded_vertices < 20, "{}", welded.welded_vertices);
     // The soup's vertices come in another order, so each casts other rays (the ray spiral
-    // turns with the vertex index): the junctions are the same up to ray noise, which moves
-    // the neck's loop.
+    // turns with the vertex index): the same junctions up to ray noise. (A soup's lone
+    // triangles have no volume to orient them by, so they keep their winding.)
     let diag = TriMesh::new(v.clone(), t.clone()).unwrap().bbox_diagonal();
     let f1 = loop_agreement_f1(&loops(&soup), &loops(&welded), f64::from(diag));
     println!("soup against welded: F1 {f1:.3}; centres {:?} against {:?}", centres(&soup), centres(&welded));
     assert_eq!(soup.extraction.junctions.len(), welded.extraction.junctions.len());
-    assert!(f1 >= 0.79, "F1 {f1}");
+    assert!(f1 >= 0.99, "F1 {f1}");
+    assert!(same_centres(&centres(&soup), &centres(&welded), 0.02 * diag));
     // Copies of a position: the same shape radius and label, each in every junction of
     // the others, with the same weight.
     let mut copies: std::collections::HashMap<[u32; 3], Vec<usize>> = std::collections::HashMap::new();
@@ -133,4 +134,57 @@ fn a_triangle_soup_has_the_junctions_of_the_welded_mesh() {
             }
         }
     }
+}
+
+/// Shapes with nothing attached to anything get no junction, at a coarse and a fine
+/// resolution: a sphere (UV and icosphere), a torus, a cube, a capsule and a cylinder.
+#[test]
+fn featureless_shapes_have_no_junctions() {
+    use junctura::shapes;
+    let uv = |segments: u32, rings: u32| {
+        let prof: Vec<(f32, f32)> = (0..=rings)
+            .map(|i| {
+                let a = std::f32::consts::PI * i as f32 / rings as f32;
+                (-a.cos(), a.sin())
+            })
+            .collect();
+        shapes::revolution(&prof, segments)
+    };
+    let cases = [
+        ("UV sphere 32x16", uv(32, 16)),
+        ("UV sphere 96x48", uv(96, 48)),
+        ("icosphere 3", shapes::icosphere(1.0, 3, [0.0; 3])),
+        ("icosphere 5", shapes::icosphere(1.0, 5, [0.0; 3])),
+        ("torus 48x24", shapes::torus(1.0, 0.35, 48, 24)),
+        ("torus 120x48", shapes::torus(1.0, 0.35, 120, 48)),
+        ("cube 8", shapes::cube(8)),
+        ("cube 40", shapes::cube(40)),
+        ("capsule 32", shapes::capsule(0.5, 2.0, 32)),
+        ("capsule 96", shapes::capsule(0.5, 2.0, 96)),
+        ("cylinder", shapes::cylinder(0.5, 3.0, 48, 30)),
+    ];
+    for (name, (v, t)) in cases {
+        let a = run(v, t);
+        let scores: Vec<f32> = a.extraction.junctions.iter().map(|j| j.score).collect();
+        assert!(scores.is_empty(), "{name}: {} junctions, scores {scores:?}", scores.len());
+    }
+}
+
+/// A mesh exported with some faces reversed is turned back before anything is measured: the
+/// same results as the consistent mesh, bit for bit, and the turned faces counted.
+#[test]
+fn reversed_faces_are_turned_back() {
+    let (v, t) = figure();
+    let base = run(v.clone(), t.clone());
+    let mut bad = t.clone();
+    for f in bad.iter_mut().step_by(7) {
+        // Reversed as the analysis turns faces back (its last two corners swapped), so
+        // that the turned face is the original one, corner for corner.
+        f.swap(1, 2);
+    }
+    let mesh = TriMesh::new(v, bad).unwrap();
+    assert_eq!(mesh.diagnostics().reoriented_faces, t.len().div_ceil(7));
+    let a = analyze(&mesh, &AnalyzeParams::new(), &Silent).unwrap();
+    assert_eq!(a.shape_radius, base.shape_radius);
+    assert_eq!(a.extraction, base.extraction);
 }

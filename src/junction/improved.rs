@@ -389,6 +389,9 @@ pub struct CandidateCut {
     pub separates: bool,
     /// The bend angle over twice the window (bends only).
     pub wide_angle: f32,
+    /// How far the part the loop cuts off reaches beyond the loop's plane, over the loop's
+    /// radius (infinite when the loop does not separate the mesh).
+    pub protrusion: f32,
 }
 
 /// The values interpolated at a slice's sites: their mean and their median.
@@ -416,7 +419,7 @@ fn at_sites(ring: &crate::loops::Polyline, values: &[f32]) -> (f32, f32) {
 /// loop, never crossing its plane within its reach (the ring's farthest point from its
 /// centre, plus one edge), so the cost is that of the smaller side; a loop that does not
 /// separate (around a handle) is found when the floods meet.
-fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], total: f32) -> (f32, bool) {
+fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], total: f32) -> (f32, bool, f32) {
     use crate::loops::Site;
     use std::collections::VecDeque;
     let c = ring.centroid();
@@ -449,13 +452,20 @@ fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], tota
         }
     }
     if queues.iter().any(VecDeque::is_empty) {
-        return (0.5, false);
+        return (0.5, false, f32::INFINITY);
     }
     let adj = mesh.adjacency();
     loop {
         for k in 0..2 {
             let Some(v) = queues[k].pop_front() else {
-                return ((area[k] / total).min(0.5), true);
+                // The height of the part cut off above the loop's plane.
+                let height = side
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &sd)| sd == k as u8 + 1)
+                    .map(|(u, _)| (mesh.position(u) - c).dot(n).abs())
+                    .fold(0.0f32, f32::max);
+                return ((area[k] / total).min(0.5), true, height);
             };
             for &u in adj.neighbors(v as usize) {
                 if blocked(v, u) {
@@ -467,7 +477,7 @@ fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], tota
                         area[k] += areas[u as usize];
                         queues[k].push_back(u);
                     }
-                    s if s == 2 - k as u8 => return (0.5, false),
+                    s if s == 2 - k as u8 => return (0.5, false, f32::INFINITY),
                     _ => {}
                 }
             }
@@ -551,7 +561,7 @@ fn candidates_and_grid(
     let cuts = raw
         .into_par_iter()
         .filter_map(|(kind, ring, hint, strength, wide_angle)| {
-            let (part_area, separates) = part_split(mesh, &ring, &areas, total_area);
+            let (part_area, separates, height) = part_split(mesh, &ring, &areas, total_area);
             // A step is kept only when it cuts off a large part (before its sections are
             // scanned).
             if kind == CandidateKind::Step && !(separates && part_area >= STEP_PART) {
@@ -588,6 +598,7 @@ fn candidates_and_grid(
                 wide_angle,
                 part_area,
                 separates,
+                protrusion: height / r.max(f32::MIN_POSITIVE),
             })
         })
         .collect();
@@ -754,8 +765,54 @@ fn joint_of(mesh: &TriMesh, grid: &FaceGrid, c: &CandidateCut) -> Vec3 {
 /// itself where the band around it holds no loop around the axis.
 #[doc(hidden)]
 pub fn handle_loop(mesh: &TriMesh, h: &[f32], c: &CandidateCut) -> crate::loops::Polyline {
+    let simple = |l: &crate::loops::Polyline| !l.self_intersects_in_plane(c.toward_thin) && !l.self_intersects();
     crate::loops::crease_loop(mesh, h, &c.ring, c.toward_thin, c.radius, &crate::loops::CreaseParams::default())
+        // Seen along the limb's axis a loop must not cross itself: a path along the edges of
+        // a coarse or pinched surface that folds back has its small loops cut out
+        // ([`UNTANGLED_KEEP`]); one that would lose more is replaced by the planar section,
+        // which cannot cross itself.
+        .and_then(|l| {
+            if simple(&l) {
+                Some(l)
+            } else {
+                // Along the limb's axis, then along the normal of the loop's own plane (the
+                // junction's normal).
+                l.untangled(c.toward_thin, UNTANGLED_KEEP)
+                    .and_then(|u| if simple(&u) { Some(u) } else { u.untangled(u.plane_normal(), UNTANGLED_KEEP) })
+                    .filter(simple)
+            }
+        })
         .unwrap_or_else(|| c.ring.clone())
+}
+
+/// A crease loop that crosses itself keeps at least this share of its perimeter when its
+/// small loops are cut out, or it is replaced by the planar section.
+const UNTANGLED_KEEP: f32 = 0.65;
+
+/// A cut whose loop's mean descriptor is below this is no junction unless it is a skeleton
+/// bend: the shape radius hardly changes across it (ray noise on a sphere or a torus gives
+/// 0.0001-0.0008; the junctions of the PSB models and of the test figures 0.013 and more,
+/// their elbows about 0.001).
+const DESCRIPTOR_FLOOR: f32 = 0.002;
+/// The part a cut takes off must reach at least this many loop radii beyond its plane: a
+/// cap flatter than that (a sphere's cap, a cube's corner) is not a part.
+const MIN_PROTRUSION: f32 = 0.3;
+
+/// Whether a candidate shows articulation at all, whatever the classifier says: it is not
+/// on a convex component ([`crate::mesh::convexity`]: a sphere, a cube, a capsule, an eye),
+/// the part it cuts off protrudes ([`MIN_PROTRUSION`]), and either the shape radius changes
+/// across it ([`DESCRIPTOR_FLOOR`]) or it is a skeleton bend that cuts the mesh in two (an
+/// elbow; a bend around a loop, such as a torus, is none). Featureless shapes get no junction.
+fn has_evidence(mesh: &TriMesh, convex: &[bool], c: &CandidateCut) -> bool {
+    use crate::loops::Site;
+    let on_convex = c.ring.sites.iter().any(|site| {
+        let v = match *site {
+            Site::Vertex(v) | Site::Edge { a: v, .. } => v,
+        };
+        convex.get(mesh.component_per_vertex()[v as usize] as usize).copied().unwrap_or(false)
+    });
+    let bend = c.kind == CandidateKind::Bend && c.separates;
+    !on_convex && c.protrusion >= MIN_PROTRUSION && (c.descriptor >= DESCRIPTOR_FLOOR || bend)
 }
 
 /// See the module docs.
@@ -777,7 +834,15 @@ pub(crate) fn extract(
     // Centre and radius of each kept cut.
     let mut kept: Vec<(Vec3, f32)> = Vec::new();
     let mut duplicates = 0usize;
+    let convex = (params.junction_count.is_none()).then(|| crate::mesh::convexity::convex_components(mesh));
+    let mut no_evidence = 0usize;
     for (score, c) in scored {
+        if let Some(convex) = &convex
+            && !has_evidence(mesh, convex, &c)
+        {
+            no_evidence += 1;
+            continue;
+        }
         match params.junction_count {
             Some(k) if cuts.len() >= k => break,
             None if score < CUT_THRESHOLD => break,
@@ -800,7 +865,14 @@ pub(crate) fn extract(
             Cut { ring, region: Vec::new(), toward_thin: c.toward_thin, score, joint }
         })
         .collect();
-    Found { cuts, counters: vec![("candidates", total as f64), ("duplicate_cuts", duplicates as f64)] }
+    Found {
+        cuts,
+        counters: vec![
+            ("candidates", total as f64),
+            ("duplicate_cuts", duplicates as f64),
+            ("cuts_without_evidence", no_evidence as f64),
+        ],
+    }
 }
 
 #[cfg(test)]

@@ -149,7 +149,9 @@ impl Extraction {
     /// The junctions of a prepared surface ([`crate::mesh::Prepared`]) on its input: points
     /// and radii in the input's unit, vertex lists and labels on the input's vertices
     /// (every copy of a welded vertex).
-    pub fn to_input(self, prepared: &crate::mesh::Prepared<'_>) -> Extraction {
+    /// `score_unit` multiplies the scores (the descriptor's unit for [`Method::Paper`], whose
+    /// scores are descriptor values; 1 for the classifier's).
+    pub fn to_input(self, prepared: &crate::mesh::Prepared<'_>, score_unit: f32) -> Extraction {
         let s = prepared.scale;
         let junctions = self
             .junctions
@@ -162,6 +164,7 @@ impl Extraction {
                     loop_points: j.loop_points.into_iter().map(|p| p.map(|c| c * s)).collect(),
                     vertices,
                     weights,
+                    score: j.score * score_unit,
                     ..j
                 }
             })

@@ -228,6 +228,61 @@ impl Polyline {
         segments_intersect(&p, self.closed)
     }
 
+    /// The closed polyline with the small loops it makes when projected onto the plane
+    /// orthogonal to `normal` cut out: at each crossing, the points between the two crossing
+    /// segments go on the side with fewer of them, and the polyline goes straight across
+    /// (through faces, for a loop on a mesh). `None` when it is not closed, or the result
+    /// keeps less than `keep` of the perimeter or fewer than three points.
+    pub fn untangled(&self, normal: Vec3, keep: f32) -> Option<Polyline> {
+        let plane = Plane2::new(Vec3::ZERO, normal)?;
+        if !self.closed {
+            return None;
+        }
+        let mut idx: Vec<usize> = (0..self.points.len()).collect();
+        for _ in 0..self.points.len() {
+            // The projected points, consecutive equal ones once.
+            let mut kept: Vec<usize> = Vec::with_capacity(idx.len());
+            let mut p: Vec<DVec2> = Vec::with_capacity(idx.len());
+            for &i in &idx {
+                let q = plane.project(Vec3::from(self.points[i]));
+                if p.last() != Some(&q) {
+                    p.push(q);
+                    kept.push(i);
+                }
+            }
+            while p.len() > 1 && p.first() == p.last() {
+                p.pop();
+                kept.pop();
+            }
+            if p.len() < 3 {
+                return None;
+            }
+            let Some((a, b)) = first_crossing(&p, true) else {
+                idx = kept;
+                break;
+            };
+            // Points a+1..=b lie between the crossing segments, the others around.
+            let inside = b - a;
+            kept = if inside <= p.len() - inside {
+                kept[..=a].iter().chain(&kept[b + 1..]).copied().collect()
+            } else {
+                kept[a + 1..=b].to_vec()
+            };
+            idx = kept;
+        }
+        let out = Polyline {
+            points: idx.iter().map(|&i| self.points[i]).collect(),
+            closed: true,
+            sites: if self.sites.len() == self.points.len() {
+                idx.iter().map(|&i| self.sites[i]).collect()
+            } else {
+                Vec::new()
+            },
+        };
+        (out.len() >= 3 && out.perimeter() >= keep * self.perimeter() && !out.self_intersects_in_plane(normal))
+            .then_some(out)
+    }
+
     /// `count` points evenly spaced by arc length along the polyline, starting at its first
     /// point (and, for an open polyline, ending at its last). The result has no sites.
     /// `count = 0`, or an empty polyline, gives an empty polyline; zero length gives the
@@ -352,10 +407,16 @@ fn segments_meet(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
 
 /// Self-intersection of the 2D polyline `p` (no consecutive duplicates).
 fn segments_intersect(p: &[DVec2], closed: bool) -> bool {
+    first_crossing(p, closed).is_some()
+}
+
+/// The first two segments (by the sweep's order) that cross or touch, `(i, j)` with `i < j`
+/// (segment k joins points k and k + 1); a fold back at point k + 1 is `(k, k + 1)`.
+fn first_crossing(p: &[DVec2], closed: bool) -> Option<(usize, usize)> {
     let n = p.len();
     let m = if closed { n } else { n.saturating_sub(1) };
     if m < 2 {
-        return false;
+        return None;
     }
     let seg = |i: usize| (p[i], p[(i + 1) % n]);
     // Adjacent segments share one endpoint; they intersect further only if they fold back.
@@ -366,7 +427,7 @@ fn segments_intersect(p: &[DVec2], closed: bool) -> bool {
         let (a, b) = seg(i);
         let c = seg((i + 1) % m).1;
         if orient(a, b, c) == 0.0 && (b - a).dot(c - b) < 0.0 {
-            return true;
+            return Some((i, (i + 1) % m).min_max());
         }
     }
     let adjacent = |i: usize, j: usize| j == i + 1 || (closed && i == 0 && j == m - 1);
@@ -393,11 +454,22 @@ fn segments_intersect(p: &[DVec2], closed: bool) -> bool {
                 continue;
             }
             if segments_meet(a, b, c, d) {
-                return true;
+                return Some((lo, hi));
             }
         }
     }
-    false
+    None
+}
+
+/// `(min, max)` of a pair.
+trait MinMax {
+    fn min_max(self) -> Self;
+}
+
+impl MinMax for (usize, usize) {
+    fn min_max(self) -> Self {
+        (self.0.min(self.1), self.0.max(self.1))
+    }
 }
 
 #[cfg(test)]

@@ -238,7 +238,7 @@ pub fn denoise(mesh: &TriMesh, max_passes: usize, monitor: &dyn Monitor) -> Resu
         .map(|(p, q)| f64::from(Vec3::from(*p).distance_squared(Vec3::from(*q))))
         .sum();
     let count = positions.len() as f64;
-    let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?;
+    let smoothed = TriMesh::new(positions, mesh.triangles().to_vec())?.with_source_ids_of(mesh);
     // Over the smoothed mesh's diagonal, the mesh the analysis then measures (the noisy
     // one's box is inflated by the noise: by a quarter to a third at σ = 5 %).
     let removed = ((squares / count).sqrt() / f64::from(smoothed.bbox_diagonal())) as f32;

@@ -10,8 +10,11 @@
 //! Vertex normals are area-weighted: the sum of the unnormalised cross products of the
 //! incident faces, normalised.
 
+pub mod convexity;
 pub mod denoise;
+mod fans;
 mod io;
+mod orientation;
 mod prepare;
 mod topology;
 mod weld;
@@ -44,6 +47,8 @@ pub struct MeshDiagnostics {
     pub components: usize,
     /// Components whose signed volume was negative and whose faces were flipped.
     pub flipped_components: usize,
+    /// Faces turned to agree with their neighbours (some faces of the input were reversed).
+    pub reoriented_faces: usize,
 }
 
 /// A validated triangle mesh with consistent outward orientation per component.
@@ -58,6 +63,9 @@ pub struct TriMesh {
     bbox_min: Vec3,
     bbox_max: Vec3,
     diagnostics: MeshDiagnostics,
+    /// The input vertex each vertex stands for, when it is not its own index (a welded
+    /// mesh: the lowest-index copy), so that sampling keyed by vertex does not shift.
+    source_ids: Option<std::sync::Arc<Vec<u32>>>,
 }
 
 /// Twice the area vector of a triangle (unnormalised outward normal for CCW winding).
@@ -135,8 +143,9 @@ impl TriMesh {
 
         // Components over non-degenerate faces, then orientation by signed volume.
         let (component_per_vertex, components) = topology::components(n, &triangles, &degenerate);
+        let reoriented_faces = orientation::orient_consistently(&mut triangles, &degenerate);
         let flipped_components =
-            fix_orientation(&vertices, &mut triangles, &degenerate, &component_per_vertex, components);
+            orientation::orient_outward(&vertices, &mut triangles, &degenerate, &component_per_vertex, components);
 
         // Three independent passes over the oriented faces, on the threads there are.
         let (edges, (adjacency, vertex_normals)) = rayon::join(
@@ -159,6 +168,7 @@ impl TriMesh {
             isolated_vertices,
             components,
             flipped_components,
+            reoriented_faces,
         };
         Ok(TriMesh {
             vertices,
@@ -170,6 +180,7 @@ impl TriMesh {
             bbox_min,
             bbox_max,
             diagnostics,
+            source_ids: None,
         })
     }
 
@@ -230,6 +241,28 @@ impl TriMesh {
         m
     }
 
+    /// The input vertex that vertex `i` stands for: `i` itself, or for a welded mesh
+    /// ([`Prepared`]) the lowest index of its copies. Per-vertex sampling (the ray spiral's
+    /// turn) is keyed by it, so welding a few copies does not give every later vertex
+    /// other rays.
+    #[inline]
+    pub fn source_id(&self, i: usize) -> u32 {
+        self.source_ids.as_ref().map_or(i as u32, |ids| ids[i])
+    }
+
+    /// This mesh standing for the input vertices `ids` (one per vertex).
+    pub(crate) fn with_source_ids(mut self, ids: Vec<u32>) -> TriMesh {
+        debug_assert_eq!(ids.len(), self.vertices.len());
+        self.source_ids = Some(std::sync::Arc::new(ids));
+        self
+    }
+
+    /// This mesh standing for the same input vertices as `other` (same vertex count).
+    pub(crate) fn with_source_ids_of(mut self, other: &TriMesh) -> TriMesh {
+        self.source_ids.clone_from(&other.source_ids);
+        self
+    }
+
     /// Position of vertex `i` as a [`Vec3`].
     #[inline]
     pub fn position(&self, i: usize) -> Vec3 {
@@ -272,46 +305,6 @@ fn area_weighted_normals(v: &[[f32; 3]], t: &[[u32; 3]], degenerate: &[bool], sc
         }
     }
     acc.into_iter().map(|a| a.normalize_or_zero().to_array()).collect()
-}
-
-/// Flips the faces of every component whose signed volume (about its own centroid, so an
-/// open component does not depend on where the origin is) is negative. Returns how many.
-fn fix_orientation(
-    v: &[[f32; 3]],
-    t: &mut [[u32; 3]],
-    degenerate: &[bool],
-    component_per_vertex: &[u32],
-    components: usize,
-) -> usize {
-    let mut centroid = vec![glam::DVec3::ZERO; components];
-    let mut count = vec![0usize; components];
-    for (i, p) in v.iter().enumerate() {
-        let c = component_per_vertex[i] as usize;
-        centroid[c] += Vec3::from(*p).as_dvec3();
-        count[c] += 1;
-    }
-    for (c, k) in centroid.iter_mut().zip(&count) {
-        *c /= (*k).max(1) as f64;
-    }
-    let mut volume = vec![0.0f64; components];
-    for (f, tri) in t.iter().enumerate() {
-        if degenerate[f] {
-            continue;
-        }
-        let c = component_per_vertex[tri[0] as usize] as usize;
-        let o = centroid[c];
-        let a = Vec3::from(v[tri[0] as usize]).as_dvec3() - o;
-        let b = Vec3::from(v[tri[1] as usize]).as_dvec3() - o;
-        let d = Vec3::from(v[tri[2] as usize]).as_dvec3() - o;
-        volume[c] += a.dot(b.cross(d)) / 6.0;
-    }
-    let flip: Vec<bool> = volume.iter().map(|&vol| vol < 0.0).collect();
-    for tri in t.iter_mut() {
-        if flip[component_per_vertex[tri[0] as usize] as usize] {
-            tri.swap(1, 2);
-        }
-    }
-    flip.iter().filter(|&&f| f).count()
 }
 
 #[cfg(test)]

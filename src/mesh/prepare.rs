@@ -15,6 +15,7 @@
 //! the caller gives per input vertex come in with [`Prepared::from_input`].
 
 use super::TriMesh;
+use super::fans::split_pinched_vertices;
 use super::weld::coincident_groups;
 use std::borrow::Cow;
 
@@ -54,26 +55,9 @@ impl<'a> Prepared<'a> {
     /// ```
     pub fn new(input: &'a TriMesh) -> Prepared<'a> {
         let scale_to_unit = super::unit_scale(input.bbox_diagonal());
-        let weld = coincident_groups(input.vertices(), WELD_DISTANCE_REL * input.bbox_diagonal());
-        let (mesh, vertex_of_input, welded_vertices) = match weld {
+        let (mesh, vertex_of_input, welded_vertices) = match repaired(input) {
             None => (Cow::Borrowed(input), None, 0),
-            Some((group, count)) => {
-                let mut v = vec![[0.0f32; 3]; count];
-                let mut seen = vec![false; count];
-                for (i, &g) in group.iter().enumerate() {
-                    if !seen[g as usize] {
-                        seen[g as usize] = true;
-                        v[g as usize] = input.vertices()[i];
-                    }
-                }
-                let t: Vec<[u32; 3]> = input.triangles().iter().map(|f| f.map(|i| group[i as usize])).collect();
-                match TriMesh::new(v, t) {
-                    Ok(m) => (Cow::Owned(m), Some(group), input.vertex_count() - count),
-                    // Welding can leave only degenerate faces (a mesh smaller than the weld
-                    // distance in one direction): analyse the input as it is.
-                    Err(_) => (Cow::Borrowed(input), None, 0),
-                }
-            }
+            Some((mesh, map, welded)) => (Cow::Owned(mesh), Some(map), welded),
         };
         let mesh = if scale_to_unit == 1.0 { mesh } else { Cow::Owned(mesh.scaled(scale_to_unit)) };
         Prepared { mesh, vertex_of_input, scale: 1.0 / scale_to_unit, welded_vertices }
@@ -128,6 +112,64 @@ impl<'a> Prepared<'a> {
             }
         }
     }
+}
+
+/// The input welded ([`coincident_groups`]) with its pinched vertices split
+/// ([`split_pinched_vertices`]): the mesh, the vertex of every input vertex and the count of
+/// input vertices welded away; `None` when neither changes anything.
+fn repaired(input: &TriMesh) -> Option<(TriMesh, Vec<u32>, usize)> {
+    let n = input.vertex_count();
+    let weld = coincident_groups(input.vertices(), WELD_DISTANCE_REL * input.bbox_diagonal());
+    let (group, count) = match &weld {
+        Some((g, c)) => (Some(g.as_slice()), *c),
+        None => (None, n),
+    };
+    let group_of = |i: u32| group.map_or(i, |g| g[i as usize]);
+    // A face two of whose corners were welded has no area and no place in the surface (its
+    // edges would be a third face on its neighbours' edges): it goes.
+    let faces: Vec<[u32; 3]> = input
+        .triangles()
+        .iter()
+        .map(|f| f.map(group_of))
+        .filter(|f| f[0] != f[1] && f[1] != f[2] && f[0] != f[2])
+        .collect();
+    let split = split_pinched_vertices(count, &faces);
+    if weld.is_none() && split.is_none() {
+        return None;
+    }
+    // The first input vertex of every group, whose position and index the group keeps.
+    let mut first = vec![u32::MAX; count];
+    for i in 0..n as u32 {
+        let g = group_of(i) as usize;
+        if first[g] == u32::MAX {
+            first[g] = i;
+        }
+    }
+    let (faces, source) = match split {
+        Some((t, source)) => (t, source),
+        None => (faces, (0..count as u32).collect()),
+    };
+    let v: Vec<[f32; 3]> = source.iter().map(|&g| input.vertices()[first[g as usize] as usize]).collect();
+    let ids: Vec<u32> = source.iter().map(|&g| first[g as usize]).collect();
+    // Every input vertex goes to the vertex its first face has there (a split vertex's fans
+    // each have their own), or to its group's.
+    let mut vertex_of_input: Vec<u32> = (0..n as u32).map(group_of).collect();
+    let mut placed = vec![false; n];
+    let kept = input.triangles().iter().filter(|f| {
+        let g = f.map(group_of);
+        g[0] != g[1] && g[1] != g[2] && g[0] != g[2]
+    });
+    for (orig, new) in kept.zip(&faces) {
+        for k in 0..3 {
+            let i = orig[k] as usize;
+            if !placed[i] {
+                placed[i] = true;
+                vertex_of_input[i] = new[k];
+            }
+        }
+    }
+    let mesh = TriMesh::new(v, faces).ok()?.with_source_ids(ids);
+    Some((mesh, vertex_of_input, n - count))
 }
 
 #[cfg(test)]

@@ -74,7 +74,7 @@ impl<'m> SdfContext<'m> {
         }
         let p = self.mesh.position(v);
         let (b1, b2) = self.tangent_frame(v, axis);
-        let phi0 = hashed_angle(v as u32, params.ray_seed);
+        let phi0 = hashed_angle(self.mesh.source_id(v), params.ray_seed);
         scratch.clear();
         let mut missed = 0;
         for i in 0..samples.len() {

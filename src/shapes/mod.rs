@@ -141,6 +141,92 @@ pub fn revolution(profile: &[(f32, f32)], segments: u32) -> Shape {
     (v, f)
 }
 
+/// A torus about the z axis: tube radius `minor` around a circle of radius `major`, with
+/// `segments` around z and `sides` around the tube.
+pub fn torus(major: f32, minor: f32, segments: u32, sides: u32) -> Shape {
+    let mut v = Vec::with_capacity((segments * sides) as usize);
+    for i in 0..segments {
+        let u = std::f32::consts::TAU * i as f32 / segments as f32;
+        for j in 0..sides {
+            let w = std::f32::consts::TAU * j as f32 / sides as f32;
+            let r = major + minor * w.cos();
+            v.push([r * u.cos(), r * u.sin(), minor * w.sin()]);
+        }
+    }
+    let idx = |i: u32, j: u32| (i % segments) * sides + j % sides;
+    let mut f = Vec::with_capacity(2 * v.len());
+    for i in 0..segments {
+        for j in 0..sides {
+            let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
+            f.push([a, b, c]);
+            f.push([a, c, d]);
+        }
+    }
+    (v, f)
+}
+
+/// A capsule along z: a cylinder of `radius` and `length` between two half-spheres, as a
+/// solid of revolution with `segments` around.
+pub fn capsule(radius: f32, length: f32, segments: u32) -> Shape {
+    let cap = (segments / 4).max(2);
+    let mut prof = Vec::new();
+    for i in 0..=cap {
+        let a = std::f32::consts::FRAC_PI_2 * i as f32 / cap as f32;
+        prof.push((-0.5 * length - radius * a.cos(), radius * a.sin()));
+    }
+    let along = (length / (std::f32::consts::TAU * radius / segments as f32)).ceil().max(1.0) as u32;
+    for i in 1..along {
+        prof.push((-0.5 * length + length * i as f32 / along as f32, radius));
+    }
+    for i in (0..=cap).rev() {
+        let a = std::f32::consts::FRAC_PI_2 * i as f32 / cap as f32;
+        prof.push((0.5 * length + radius * a.cos(), radius * a.sin()));
+    }
+    prof[0].1 = 0.0;
+    let last = prof.len() - 1;
+    prof[last].1 = 0.0;
+    revolution(&prof, segments)
+}
+
+/// An axis-aligned cube of side 2 about the origin, each face an `n` × `n` grid of squares
+/// split into triangles, corners shared between faces.
+pub fn cube(n: u32) -> Shape {
+    let mut index: HashMap<[i64; 3], u32> = HashMap::new();
+    let mut v = Vec::new();
+    let mut f = Vec::new();
+    let n = n.max(1);
+    let mut vid = |g: [i64; 3], v: &mut Vec<[f32; 3]>| -> u32 {
+        *index.entry(g).or_insert_with(|| {
+            v.push(g.map(|c| 2.0 * c as f32 / n as f32 - 1.0));
+            (v.len() - 1) as u32
+        })
+    };
+    for axis in 0..3 {
+        for side in [0i64, i64::from(n)] {
+            for i in 0..i64::from(n) {
+                for j in 0..i64::from(n) {
+                    let at = |a: i64, b: i64| {
+                        let mut g = [0i64; 3];
+                        g[axis] = side;
+                        g[(axis + 1) % 3] = a;
+                        g[(axis + 2) % 3] = b;
+                        g
+                    };
+                    let q = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)].map(|g| vid(g, &mut v));
+                    if side > 0 {
+                        f.push([q[0], q[1], q[2]]);
+                        f.push([q[0], q[2], q[3]]);
+                    } else {
+                        f.push([q[0], q[2], q[1]]);
+                        f.push([q[0], q[3], q[2]]);
+                    }
+                }
+            }
+        }
+    }
+    (v, f)
+}
+
 /// A thick body with a thin limb, as one solid of revolution about z: a sphere of radius
 /// `body` centred at the origin, a limb of radius `limb` along +z up to height `length`
 /// with a round tip, joined by a smooth fillet. The junction (where the radius changes) is
@@ -284,7 +370,13 @@ mod tests {
 
     #[test]
     fn shapes_are_closed_and_outward() {
-        for (v, t) in [icosphere(2.0, 3, [1.0, 0.0, 0.0]), cylinder(1.0, 5.0, 32, 20)] {
+        for (v, t) in [
+            icosphere(2.0, 3, [1.0, 0.0, 0.0]),
+            cylinder(1.0, 5.0, 32, 20),
+            torus(1.0, 0.3, 40, 16),
+            capsule(0.5, 2.0, 32),
+            cube(6),
+        ] {
             let m = TriMesh::new(v, t).unwrap();
             let d = m.diagnostics();
             assert_eq!((d.boundary_edges, d.non_manifold_edges, d.flipped_components), (0, 0, 0));

@@ -1,0 +1,115 @@
+//! Which parts of a mesh are convex: a closed component whose volume nearly fills its convex
+//! hull (a sphere, a cube, a capsule, an eye, a button) has nothing attached to anything,
+//! so it has no junction however its shape radius varies (on a cube it falls toward every
+//! corner). The hull is parry3d's quickhull.
+
+use super::TriMesh;
+use glam::DVec3;
+
+/// A closed component whose volume is at least this share of its convex hull's is convex.
+/// The least convex PSB models are vases at 0.89; a tessellated sphere, cube or capsule is
+/// at 0.99 or more.
+pub const CONVEX_VOLUME_SHARE: f64 = 0.95;
+
+/// Hull vertices are taken from at most this many points of a component (every k-th
+/// vertex beyond it): the hull of a dense surface's subsample is within a fraction of a
+/// percent of its own.
+const HULL_POINTS: usize = 100_000;
+
+/// The volume of a component over its convex hull's, per component (`None` for a component
+/// that is open or non-manifold, whose volume is not defined, or too small for a hull).
+pub fn hull_volume_shares(mesh: &TriMesh) -> Vec<Option<f64>> {
+    let parts = mesh.diagnostics().components;
+    let comp = mesh.component_per_vertex();
+    let mut volume = vec![0.0f64; parts];
+    let mut count = vec![0usize; parts];
+    let mut open = vec![false; parts];
+    for &c in comp {
+        count[c as usize] += 1;
+    }
+    // Edges with other than two faces make a component open.
+    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * mesh.face_count());
+    for (f, t) in mesh.triangles().iter().enumerate() {
+        if mesh.is_degenerate(f) {
+            continue;
+        }
+        let c = comp[t[0] as usize];
+        let p = |i: u32| DVec3::from(mesh.vertices()[i as usize].map(f64::from));
+        volume[c as usize] += p(t[0]).dot(p(t[1]).cross(p(t[2]))) / 6.0;
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            edges.push((a.min(b), a.max(b), c));
+        }
+    }
+    edges.sort_unstable();
+    let mut i = 0;
+    while i < edges.len() {
+        let mut j = i + 1;
+        while j < edges.len() && edges[j].0 == edges[i].0 && edges[j].1 == edges[i].1 {
+            j += 1;
+        }
+        if j - i != 2 {
+            open[edges[i].2 as usize] = true;
+        }
+        i = j;
+    }
+    let mut points: Vec<Vec<parry3d::math::Vector3>> = vec![Vec::new(); parts];
+    for (v, &c) in comp.iter().enumerate() {
+        let c = c as usize;
+        let step = count[c].div_ceil(HULL_POINTS).max(1);
+        if !open[c] && v % step == 0 {
+            let p = mesh.vertices()[v];
+            points[c].push(parry3d::math::Vector3::new(p[0], p[1], p[2]));
+        }
+    }
+    (0..parts)
+        .map(|c| {
+            if open[c] || points[c].len() < 4 || volume[c] <= 0.0 {
+                return None;
+            }
+            let hull = hull_volume(&points[c])?;
+            (hull > 0.0).then(|| volume[c] / hull)
+        })
+        .collect()
+}
+
+/// The volume of the convex hull of `points`, or `None` when the hull cannot be built
+/// (flat or degenerate input).
+fn hull_volume(points: &[parry3d::math::Vector3]) -> Option<f64> {
+    // The hull code may still panic on inputs it cannot decide; that is no hull, not a crash.
+    let hull = std::panic::catch_unwind(|| parry3d::transformation::try_convex_hull(points)).ok()?.ok()?;
+    let (v, t) = hull;
+    let p = |i: u32| DVec3::new(f64::from(v[i as usize].x), f64::from(v[i as usize].y), f64::from(v[i as usize].z));
+    let o = p(0);
+    Some(t.iter().map(|f| (p(f[0]) - o).dot((p(f[1]) - o).cross(p(f[2]) - o)) / 6.0).sum::<f64>().abs())
+}
+
+/// Per component, whether it is convex ([`CONVEX_VOLUME_SHARE`]).
+pub fn convex_components(mesh: &TriMesh) -> Vec<bool> {
+    hull_volume_shares(mesh).into_iter().map(|s| s.is_some_and(|s| s >= CONVEX_VOLUME_SHARE)).collect()
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spheres_and_cylinders_are_convex_and_a_figure_is_not() {
+        let (v, t) = crate::shapes::icosphere(1.0, 3, [0.0; 3]);
+        let share = hull_volume_shares(&TriMesh::new(v, t).unwrap())[0].unwrap();
+        assert!((share - 1.0).abs() < 1e-6, "{share}");
+        let (v, t) = crate::shapes::cylinder(0.5, 3.0, 32, 10);
+        assert_eq!(convex_components(&TriMesh::new(v, t).unwrap()), vec![true]);
+        let (v, t) = crate::shapes::Figure::humanoid(0.3, 0.0).mesh(0.08);
+        let share = hull_volume_shares(&TriMesh::new(v, t).unwrap())[0].unwrap();
+        assert!(share < 0.6, "{share}");
+        // An open sheet has no volume.
+        let sheet = TriMesh::new(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.1]],
+            vec![[0, 1, 2], [1, 3, 2]],
+        )
+        .unwrap();
+        assert_eq!(hull_volume_shares(&sheet), vec![None]);
+    }
+}
