@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml junctura.pyi
 
-.PHONY: all venv wheel demo test test-rust test-py bench evaluate ray-seeds fit-cuts lint clean
+.PHONY: all venv wheel demo test test-rust test-py bench evaluate ray-seeds fit-cuts fuzz lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -70,6 +70,15 @@ fit-cuts:
 	$(FIT_VENV)/bin/pip install --quiet -r requirements-fit.txt
 	cargo run --release --example cut_candidates -- $(PSB) target/cut_candidates.jsonl
 	$(FIT_VENV)/bin/python scripts/fit_cut_model.py target/cut_candidates.jsonl --out src/junction/cut_model.rs
+
+# The pipeline fuzzer (libFuzzer through cargo fuzz, on the stable toolchain) for a fixed
+# time, FUZZ_SECONDS (default 600), in FUZZ_JOBS processes (default 2); prints the
+# executions and the crashes (docs/fuzzing.md). Not part of `make test`: cargo test runs
+# a short fixed-count version (tests/fuzz_pipeline.rs).
+FUZZ_SECONDS ?= 600
+FUZZ_JOBS ?= 2
+fuzz:
+	FUZZ_SECONDS=$(FUZZ_SECONDS) FUZZ_JOBS=$(FUZZ_JOBS) bash scripts/fuzz.sh
 
 lint:
 	cargo fmt --all -- --check
