@@ -10,7 +10,11 @@
 //! # Deviations from the paper
 //! - The vertex itself is excluded by index, not by position, so duplicated vertices count
 //!   as neighbours at distance 0.
-//! - When all k neighbours coincide with p (σ = 0), the weights are all 1.
+//! - When all k neighbours coincide with p (σ = 0), the weights are all 1; so they are when
+//!   2σ² falls outside f32's range (a neighbour so near that σ² underflows, or so far that
+//!   its squared distance overflows), where the Gaussian would give 0/0.
+//! - Radii so large (near ±f32::MAX) that the f32 sum overflows are summed again in f64;
+//!   the result saturates at f32::MAX.
 //!
 //! # Examples
 //! ```
@@ -81,15 +85,27 @@ impl KnnGraph {
 fn descriptor_at(i: usize, row: &[(u32, f32)], f: &[f32]) -> f32 {
     // [JASD] Algorithm 1, line 3: σ = mean Euclidean distance to the neighbours.
     let sigma = row.iter().map(|&(_, d2)| d2.sqrt()).sum::<f32>() / row.len() as f32;
-    let inv = if sigma > 0.0 { 1.0 / (2.0 * sigma * sigma) } else { 0.0 };
+    let inv = 1.0 / (2.0 * sigma * sigma);
+    // σ = 0, or 2σ² out of f32's range (σ = ∞ when a squared distance overflowed): equal
+    // weights rather than exp(-0 · ∞) = NaN.
+    let weight = |d2: f32| if inv > 0.0 && inv.is_finite() { (-d2 * inv).exp() } else { 1.0 };
     let (mut sum, mut norm) = (0.0f32, 0.0f32);
     for &(j, d2) in row {
         // [JASD] Eq. (2)
-        let w = (-d2 * inv).exp();
+        let w = weight(d2);
         sum += w * (f[j as usize] - f[i]).abs();
         norm += w;
     }
-    sum / norm
+    let d = sum / norm;
+    if d.is_finite() || row.is_empty() {
+        return if d.is_finite() { d } else { 0.0 };
+    }
+    // Radii near ±f32::MAX overflow the f32 sum: again in f64, saturated.
+    let (sum, norm) = row.iter().fold((0.0f64, 0.0f64), |(s, n), &(j, d2)| {
+        let w = f64::from(weight(d2));
+        (s + w * (f64::from(f[j as usize]) - f64::from(f[i])).abs(), n + w)
+    });
+    (sum / norm).min(f64::from(f32::MAX)) as f32
 }
 
 /// F(p) from a prebuilt neighbour graph.

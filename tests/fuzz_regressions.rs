@@ -1,0 +1,62 @@
+//! Inputs the pipeline fuzzer (`make fuzz`, `docs/fuzzing.md`) found to crash, hang or give
+//! non-finite output, each cut down to a few vertices and kept as a test. Each test names
+//! the stage and says what went wrong before its fix.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "test code: a panic is a failure")]
+
+mod fuzz_harness;
+
+use fuzz_harness::check_extraction;
+use junctura::TriMesh;
+use junctura::descriptor::junction_descriptor;
+use junctura::junction::{ExtractParams, Method, extract_junctions};
+use junctura::shapes;
+use std::time::Instant;
+
+/// Every case here took milliseconds after its fix; the hangs took 17 s to forever.
+const SECONDS: f64 = 5.0;
+
+fn assert_finite(name: &str, x: &[f32]) {
+    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+        panic!("{name}[{i}] = {} (of {:?})", x[i], x);
+    }
+}
+
+/// Runs `extract_junctions`, which must finish in time; an `Ok` must pass the fuzzer's checks.
+fn extract_in_time(mesh: &TriMesh, f: &[f32], d: &[f32], params: &ExtractParams, what: &str) {
+    let t0 = Instant::now();
+    let result = extract_junctions(mesh, f, d, params);
+    let took = t0.elapsed().as_secs_f64();
+    assert!(took < SECONDS, "{what}: {took:.1} s");
+    if let Ok(e) = result {
+        check_extraction(what, &e, mesh.vertex_count()).unwrap();
+    }
+}
+
+/// Junction descriptor: a vertex 1e30 away made a squared distance overflow to infinity,
+/// so σ = ∞ and every weight exp(-d² / 2σ²) was exp(-0 · ∞) or exp(-∞ / ∞) = NaN.
+#[test]
+fn descriptor_with_a_far_vertex_is_finite() {
+    let v = [[1e30, -4.76e-38, -4.76e-38], [-4.76e-38, -4.76e-38, 0.0], [0.0, 0.0, 0.0]];
+    let d = junction_descriptor(&v, &[-0.76, -0.76, -0.76], 40).unwrap();
+    assert_finite("descriptor", &d);
+    assert_eq!(d, vec![0.0; 3], "a constant field has no variation");
+}
+
+/// Junction descriptor: two coincident points and one 1e-20 away gave σ = 5e-21, 2σ²
+/// underflowed to 0 and the weight of the coincident neighbour was exp(-0 · ∞) = NaN.
+#[test]
+fn descriptor_with_coincident_and_very_near_vertices_is_finite() {
+    let v = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1e-20, 0.0, 0.0]];
+    let d = junction_descriptor(&v, &[1.0, 2.0, 4.0], 2).unwrap();
+    assert_finite("descriptor", &d);
+}
+
+/// Junction descriptor: radii of ±3e38 made |f(x) − f(p)| overflow f32 to infinity.
+#[test]
+fn descriptor_of_radii_near_f32_max_is_finite() {
+    let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let d = junction_descriptor(&v, &[3e38, -3e38, 3e38, 3e38], 3).unwrap();
+    assert_finite("descriptor", &d);
+    assert!(d.iter().all(|&x| x > 1e38), "{d:?}");
+}
