@@ -60,3 +60,22 @@ fn descriptor_of_radii_near_f32_max_is_finite() {
     assert_finite("descriptor", &d);
     assert!(d.iter().all(|&x| x > 1e38), "{d:?}");
 }
+
+/// junctura's level-set skeleton: levels are spaced a quarter of the median shape radius
+/// apart, so a given radius of 1e-6 on a unit mesh asked for millions of levels (17 s for
+/// 24 vertices). Now at most 4096.
+#[test]
+fn skeleton_with_a_tiny_given_radius_finishes() {
+    let mut s = shapes::icosphere(1.0, 0, [0.0; 3]);
+    let (v, t) = shapes::icosphere(0.05, 0, [0.0; 3]);
+    let off = s.0.len() as u32;
+    s.0.extend(v);
+    s.1.extend(t.into_iter().map(|f| f.map(|i| i + off)));
+    let mesh = TriMesh::new(s.0, s.1).unwrap();
+    let n = mesh.vertex_count();
+    let f = vec![9.394_117_3e-7; n];
+    let mut d = f.clone();
+    d[n - 1] = 1e-8;
+    let params = ExtractParams { threshold_quantile: 0.99, junction_count: Some(1), ..ExtractParams::default() };
+    extract_in_time(&mesh, &f, &d, &params, "nested spheres, f = 1e-6");
+}

@@ -29,6 +29,10 @@ use glam::Vec3;
 
 /// Level spacing in median shape radii.
 const LEVEL_STEP: f32 = 0.25;
+/// At most this many levels: a shape radius tiny against the geodesic extent (given
+/// fields, say) would otherwise ask for millions of them. An articulated mesh needs a few
+/// hundred; this binds only past an aspect ratio of about a thousand.
+const MAX_LEVELS: f32 = 4096.0;
 /// Step ratios (logarithms) within this of a run's highest count as tied.
 const STEP_TIE: f32 = 0.02;
 /// A step's narrow side goes on as a limb when the perimeter one more window along is at
@@ -151,13 +155,14 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
-/// Builds the level-set tree of `mesh` with level spacing `LEVEL_STEP` × median `f`.
+/// Builds the level-set tree of `mesh` with level spacing `LEVEL_STEP` × median `f` (at
+/// least the extent over `MAX_LEVELS`).
 pub(crate) fn level_tree(mesh: &TriMesh, f: &[f32]) -> LevelTree {
     let g = distance_from_extremities(mesh);
-    let step = (LEVEL_STEP * quantile(f, 0.5)).max(f32::MIN_POSITIVE);
+    let gmax = g.iter().copied().filter(|x| x.is_finite()).fold(0.0f32, f32::max);
+    let step = (LEVEL_STEP * quantile(f, 0.5)).max(gmax / MAX_LEVELS).max(f32::MIN_POSITIVE);
     let tris = mesh.triangles();
     let nb = face_neighbors(mesh);
-    let gmax = g.iter().copied().filter(|x| x.is_finite()).fold(0.0f32, f32::max);
     let levels = (gmax / step).floor() as usize + 1;
     // Faces per level: those with a corner below the level and one at or above it.
     let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); levels + 1];
@@ -371,7 +376,10 @@ pub(crate) fn candidates(tree: &LevelTree, params: &SkeletonParams) -> Vec<(Kind
                         return 0.0;
                     }
                     let (a, b) = (perimeter(i - w), perimeter(i + w));
-                    (a.max(b) / a.min(b).max(f32::MIN_POSITIVE)).ln()
+                    // No step where a perimeter overflowed (∞ / ∞): NaN would start a run
+                    // with no step near its top.
+                    let ratio = (a.max(b) / a.min(b).max(f32::MIN_POSITIVE)).ln();
+                    if ratio.is_nan() { 0.0 } else { ratio }
                 })
                 .collect();
             let low = params.step_ratio.ln();
@@ -478,5 +486,27 @@ mod tests {
         assert!(steps(&mesh, 1.0).is_empty());
         // A gentler step (radius 1 to 0.8) is below 1.5.
         assert!(steps(&stepped_shaft(0.8), 1.5).is_empty());
+    }
+
+    /// A perimeter that overflowed to ∞ on both sides of a node made its step ratio
+    /// ln(∞ / ∞) = NaN, which started a run of steps with none near its top; taking the
+    /// middle of that empty list panicked (found by the pipeline fuzzer, on a mesh 1.6e35 long).
+    #[test]
+    fn a_step_between_infinite_perimeters_is_no_step() {
+        let node = |z: f32, perimeter: f32, parent: Option<usize>, children: Vec<usize>| Node {
+            center: Vec3::new(0.0, 0.0, z),
+            perimeter,
+            parent,
+            children,
+        };
+        let nodes = vec![
+            node(0.0, f32::INFINITY, None, vec![1]),
+            node(1.0, 1.0, Some(0), vec![2]),
+            node(2.0, f32::INFINITY, Some(1), vec![]),
+        ];
+        let tree = LevelTree { nodes, step: 100.0 };
+        let params = SkeletonParams { step_ratio: 1.5, ..super::super::improved::SKELETON };
+        let steps = candidates(&tree, &params).into_iter().filter(|(k, _)| *k == Kind::Step).count();
+        assert_eq!(steps, 0);
     }
 }
