@@ -79,3 +79,55 @@ fn skeleton_with_a_tiny_given_radius_finishes() {
     let params = ExtractParams { threshold_quantile: 0.99, junction_count: Some(1), ..ExtractParams::default() };
     extract_in_time(&mesh, &f, &d, &params, "nested spheres, f = 1e-6");
 }
+
+/// junctura's face grid: cells are sized by the median shape radius, 1e-30 here, so the
+/// cell indices of a unit mesh saturate at i32's ends, and a cylinder query over that range
+/// overflowed counting its cells: the fuzzer's input, which panicked with overflow checks
+/// (without them its count wrapped to a harmless value; the face grid's own test in
+/// `src/junction/improved.rs` has a query whose count wrapped to 0, a loop over 2^96 cells).
+#[test]
+fn face_grid_query_over_a_huge_cell_range_finishes() {
+    // A fan: twelve triangles around the edge 13-12 (the fuzzer's coordinates).
+    let v = vec![
+        [0.866_025_6, -0.499_999_76, 0.5],
+        [0.500_000_36, -0.866_025_2, 0.5],
+        [1.192_488_1e-8, -1.0, 0.5],
+        [-0.499_999_9, -0.866_025_45, 0.5],
+        [-0.866_025_27, -0.500_000_2, 0.5],
+        [-1.0, -8.742_278e-8, 0.5],
+        [-0.866_025_5, 0.499_999_82, 0.5],
+        [-0.500_000_06, 0.866_025_4, 0.5],
+        [-4.371_139e-8, 1.0, 0.5],
+        [0.499_999_97, 0.866_025_45, 0.5],
+        [0.866_025_4, 0.5, 0.5],
+        [1.0, 0.0, 0.5],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, 0.0],
+    ];
+    let t: Vec<[u32; 3]> = (0..12).rev().map(|i| [13, 12, i]).collect();
+    let mesh = TriMesh::new(v, t).unwrap();
+    let f = vec![1e-30; 14];
+    let params =
+        ExtractParams { threshold_quantile: 0.309_494_14, junction_count: Some(8), ..ExtractParams::default() };
+    extract_in_time(&mesh, &f, &f, &params, "fan, f = 1e-30");
+}
+
+/// junctura's peak suppression: a peak whose (smoothed) radius is 1e30 times the median
+/// searched (4·10^30)^3 grid cells around it, with i32 cell indices that overflowed. Here
+/// the peak is on a loose tetrahedron of radius 1e30 beside a sphere of radius 0.5, so the
+/// smoothing on the mesh does not dilute it.
+#[test]
+fn peak_suppression_with_a_huge_radius_finishes() {
+    let (mut v, mut t) = shapes::icosphere(1.0, 2, [0.0; 3]);
+    let sphere = v.len();
+    v.extend([[3.0, 0.0, 0.0], [4.0, 0.0, 0.0], [3.0, 1.0, 0.0], [3.0, 0.0, 1.0]]);
+    let o = sphere as u32;
+    t.extend([[o, o + 2, o + 1], [o, o + 1, o + 3], [o, o + 3, o + 2], [o + 1, o + 2, o + 3]]);
+    let mesh = TriMesh::new(v, t).unwrap();
+    let n = mesh.vertex_count();
+    let f: Vec<f32> = (0..n).map(|i| if i < sphere { 0.5 } else { 1e30 }).collect();
+    let mut d = vec![0.0; n];
+    d[sphere] = 1.0;
+    d[0] = 0.5;
+    extract_in_time(&mesh, &f, &d, &ExtractParams::default(), "sphere and a tetrahedron of radius 1e30");
+}

@@ -130,17 +130,29 @@ fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32, limit
     for v in order {
         let p = mesh.position(v as usize);
         let r = SUPPRESSION * f[v as usize];
-        let reach = (r / cell).ceil() as i32;
+        let reach = (r / cell).ceil();
         let (kx, ky, kz) = cell_of(p, cell);
         let mut blocked = false;
-        'search: for dx in -reach..=reach {
-            for dy in -reach..=reach {
-                for dz in -reach..=reach {
-                    if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz))
-                        && list.iter().any(|&q| mesh.position(q as usize).distance(p) < r)
-                    {
-                        blocked = true;
-                        break 'search;
+        if (2.0 * reach + 1.0).powi(3) > kept.len().max(27) as f32 {
+            // More cells to visit than peaks kept (a radius far above the median): the
+            // same answer from the kept peaks themselves.
+            blocked = kept.iter().any(|&q| mesh.position(q as usize).distance(p) < r);
+        } else {
+            let reach = reach as i32;
+            'search: for dx in -reach..=reach {
+                for dy in -reach..=reach {
+                    for dz in -reach..=reach {
+                        // Past i32's range there is no cell (cell_of saturates).
+                        let (Some(x), Some(y), Some(z)) = (kx.checked_add(dx), ky.checked_add(dy), kz.checked_add(dz))
+                        else {
+                            continue;
+                        };
+                        if let Some(list) = grid.get(&(x, y, z))
+                            && list.iter().any(|&q| mesh.position(q as usize).distance(p) < r)
+                        {
+                            blocked = true;
+                            break 'search;
+                        }
                     }
                 }
             }
@@ -225,7 +237,8 @@ impl FaceGrid {
         };
         let lo = [index(center.x - r, 0), index(center.y - r, 1), index(center.z - r, 2)];
         let hi = [index(center.x + r, 0), index(center.y + r, 1), index(center.z + r, 2)];
-        let volume: i64 = (0..3).map(|k| i64::from(hi[k] - lo[k]) + 1).product();
+        // In i64, saturating: a query as wide as i32's cell range has 2^96 cells.
+        let volume: i64 = (0..3).map(|k| i64::from(hi[k]) - i64::from(lo[k]) + 1).fold(1, i64::saturating_mul);
         let mut out = Vec::new();
         if volume > self.cells.len() as i64 {
             // A query wider than the mesh: visit the occupied cells instead (in the map's
@@ -896,5 +909,18 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Cells of 1e-30 put a unit sphere's face centroids in cells at both ends of i32's
+    /// range, and counting the cells of a query over them overflowed (a panic with overflow
+    /// checks; without, a count of 0 and a loop over 2^96 cells). Found by the pipeline
+    /// fuzzer, with a given shape radius of 1e-30.
+    #[test]
+    fn face_grid_query_across_the_whole_cell_range_finishes() {
+        let (v, t) = crate::shapes::icosphere(1.0, 1, [0.0; 3]);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let grid = FaceGrid::new(&mesh, 1e-30);
+        let faces = grid.near_cylinder(Vec3::ZERO, Vec3::Z, 2.0, 2.0);
+        assert_eq!(faces.len(), mesh.face_count());
     }
 }
