@@ -131,3 +131,18 @@ fn peak_suppression_with_a_huge_radius_finishes() {
     d[0] = 0.5;
     extract_in_time(&mesh, &f, &d, &ExtractParams::default(), "sphere and a tetrahedron of radius 1e30");
 }
+
+/// The paper's clusters: `junction_count` sized a vector of clusters before K-means++
+/// clamped K to the candidates, so a K of 2^64 − 1 panicked (capacity overflow) and one
+/// of 10^12 ran out of memory.
+#[test]
+fn paper_clusters_with_a_huge_junction_count_allocate_nothing() {
+    let (v, t) = shapes::body_with_limb(1.0, 0.4, 2.5, 24, 12);
+    let mesh = TriMesh::new(v, t).unwrap();
+    let n = mesh.vertex_count();
+    let f: Vec<f32> = (0..n).map(|i| 0.2 + 0.1 * (i as f32 * 0.37).sin().abs()).collect();
+    for k in [usize::MAX, 1 << 40] {
+        let params = ExtractParams { junction_count: Some(k), method: Method::Paper, ..ExtractParams::default() };
+        extract_in_time(&mesh, &f, &f, &params, &format!("paper, junction_count {k}"));
+    }
+}

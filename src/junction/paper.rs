@@ -65,6 +65,8 @@ pub fn clusters(mesh: &TriMesh, shape_radius: &[f32], descriptor: &[f32], params
     match params.junction_count {
         Some(k) => {
             let cand: Vec<u32> = (0..member.len() as u32).filter(|&i| member[i as usize]).collect();
+            // K-means++ makes at most one cluster per candidate (a K of 10^18 allocates nothing).
+            let k = k.min(cand.len());
             let pts: Vec<Vec3> = cand.iter().map(|&i| mesh.position(i as usize)).collect();
             let labels = kmeans_pp(&pts, k, &mut rng);
             let mut groups = vec![Vec::new(); k];
