@@ -28,6 +28,22 @@ pub enum JuncturaError {
         /// Its z coordinate.
         z: f32,
     },
+    /// A vertex coordinate is finite but beyond [`crate::mesh::MAX_COORDINATE`] in
+    /// magnitude, where the f32 arithmetic of the analysis (the BVH's boxes, squared
+    /// distances) overflows.
+    #[error("vertex {vertex} has a coordinate beyond ±{limit:e} ({x}, {y}, {z}): scale the mesh down")]
+    HugeCoordinate {
+        /// Index of the vertex.
+        vertex: usize,
+        /// Its x coordinate.
+        x: f32,
+        /// Its y coordinate.
+        y: f32,
+        /// Its z coordinate.
+        z: f32,
+        /// The largest magnitude accepted.
+        limit: f32,
+    },
     /// A face refers to a vertex that does not exist.
     #[error("face {face} references vertex {vertex} but the mesh has {vertex_count} vertices")]
     IndexOutOfRange {

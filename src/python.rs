@@ -31,6 +31,7 @@ impl From<CoreError> for PyErr {
         match e {
             CoreError::EmptyMesh { .. }
             | CoreError::NonFinite { .. }
+            | CoreError::HugeCoordinate { .. }
             | CoreError::IndexOutOfRange { .. }
             | CoreError::AllFacesDegenerate { .. }
             | CoreError::Shape { .. }

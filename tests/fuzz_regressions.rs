@@ -146,3 +146,26 @@ fn paper_clusters_with_a_huge_junction_count_allocate_nothing() {
         extract_in_time(&mesh, &f, &f, &params, &format!("paper, junction_count {k}"));
     }
 }
+
+/// TriMesh::new: a vertex at f32::MAX (here the corner of two cubes sharing an edge)
+/// passed validation, and obvhs's CWBVH build then indexed past a node's children (its
+/// boxes' centres and areas overflow). Coordinates beyond ±1e15 are refused now.
+#[test]
+fn vertex_near_f32_max_is_refused_before_the_bvh() {
+    let mut v: Vec<[f32; 3]> = (0..8u32).map(|i| [(i & 1) as f32, ((i >> 1) & 1) as f32, (i >> 2) as f32]).collect();
+    v[0] = [f32::MAX, 0.0, 0.0];
+    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    let t: Vec<[u32; 3]> = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
+    let e = TriMesh::new(v.clone(), t.clone()).unwrap_err();
+    assert!(matches!(e, junctura::JuncturaError::HugeCoordinate { vertex: 0, .. }), "{e}");
+    assert!(e.to_string().starts_with("vertex 0 has a coordinate beyond ±1e15"), "{e}");
+    // An offset of 2e38 (each box spans 1): the same refusal.
+    let shifted: Vec<[f32; 3]> = v.iter().skip(1).map(|p| [p[0] + 2e38, p[1], p[2]]).collect();
+    let e = TriMesh::new(shifted, vec![[0, 1, 2]]).unwrap_err();
+    assert!(matches!(e, junctura::JuncturaError::HugeCoordinate { .. }), "{e}");
+    // At the limit the whole pipeline runs.
+    let (v, t) = shapes::icosphere(1.0, 1, [0.0; 3]);
+    let big: Vec<[f32; 3]> = v.iter().map(|p| p.map(|c| c * junctura::mesh::MAX_COORDINATE)).collect();
+    let mesh = TriMesh::new(big, t).unwrap();
+    let _ = junctura::analysis::analyze(&mesh, &junctura::analysis::AnalyzeParams::new(), &junctura::progress::Silent);
+}

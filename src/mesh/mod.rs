@@ -22,6 +22,11 @@ use crate::error::{JuncturaError, Result};
 use glam::Vec3;
 use serde::Serialize;
 
+/// The largest coordinate magnitude [`TriMesh::new`] accepts. Past it the f32 arithmetic
+/// of the analysis overflows: squared distances, face areas, and the BVH's boxes (obvhs
+/// panics on a vertex near `f32::MAX`). Far beyond any modelled object in any unit.
+pub const MAX_COORDINATE: f32 = 1e15;
+
 /// What [`TriMesh::new`] found in the input, reported rather than rejected.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct MeshDiagnostics {
@@ -75,6 +80,7 @@ impl TriMesh {
     /// # Errors
     /// [`JuncturaError::EmptyMesh`] with no vertices or no triangles,
     /// [`JuncturaError::NonFinite`] for a NaN or infinite coordinate,
+    /// [`JuncturaError::HugeCoordinate`] for one beyond ±[`MAX_COORDINATE`],
     /// [`JuncturaError::IndexOutOfRange`] for a face index past the vertex count,
     /// [`JuncturaError::AllFacesDegenerate`] when no triangle has a non-zero area.
     ///
@@ -98,6 +104,10 @@ impl TriMesh {
         for (i, p) in vertices.iter().enumerate() {
             if !p.iter().all(|c| c.is_finite()) {
                 return Err(JuncturaError::NonFinite { vertex: i, x: p[0], y: p[1], z: p[2] });
+            }
+            if p.iter().any(|c| c.abs() > MAX_COORDINATE) {
+                let (x, y, z) = (p[0], p[1], p[2]);
+                return Err(JuncturaError::HugeCoordinate { vertex: i, x, y, z, limit: MAX_COORDINATE });
             }
         }
         let n = vertices.len();
