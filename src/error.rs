@@ -99,6 +99,13 @@ pub enum JuncturaError {
     /// The run was cancelled through its cancel flag.
     #[error("the analysis was cancelled")]
     Cancelled,
+    /// A bug in junctura: a panic, caught where the Python binding calls the core and
+    /// reported instead of crossing into Python.
+    #[error("internal error: {message} (please report it)")]
+    Internal {
+        /// The panic's message.
+        message: String,
+    },
 }
 
 /// The crate's result type.

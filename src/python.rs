@@ -3,7 +3,11 @@
 //! Each function converts its numpy inputs (float32 or float64 vertices, any integer index
 //! dtype, C-contiguous or not), validates them into a [`TriMesh`], runs the core with the GIL
 //! released (`py.detach`), and returns numpy arrays. Every [`JuncturaError`] becomes a
-//! `junctura.JuncturaError` (a `ValueError`); no panic crosses the boundary.
+//! `junctura.JuncturaError` (a `ValueError`); no panic crosses the boundary: every function
+//! and method body runs under [`guarded`], which turns a panic (on the calling thread,
+//! inside `py.detach`, or in a rayon worker, which rayon re-raises on the caller) into
+//! `junctura.JuncturaError("internal error: ... (please report it)")` instead of pyo3's
+//! `PanicException`, a `BaseException` that `except Exception` misses.
 
 use crate::error::JuncturaError as CoreError;
 use crate::mesh::TriMesh;
@@ -15,6 +19,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Mutex;
 
 create_exception!(
@@ -38,9 +43,27 @@ impl From<CoreError> for PyErr {
             | CoreError::InvalidParameter { .. }
             | CoreError::Io { .. }
             | CoreError::NoInterior { .. }
-            | CoreError::Cancelled => JuncturaError::new_err(e.to_string()),
+            | CoreError::Cancelled
+            | CoreError::Internal { .. } => JuncturaError::new_err(e.to_string()),
         }
     }
+}
+
+/// The message of a panic's payload (`panic!` gives a `&str` or a `String`).
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic with no message".to_owned())
+}
+
+/// Runs a binding's body, turning a panic into [`CoreError::Internal`] (raised as
+/// `junctura.JuncturaError`). The body's objects are dropped or returned as they are: a
+/// panic leaves nothing half-built that Python could see.
+fn guarded<T>(body: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    catch_unwind(AssertUnwindSafe(body))
+        .unwrap_or_else(|payload| Err(CoreError::Internal { message: panic_message(&*payload) }.into()))
 }
 
 fn shape_of(arr: &Bound<'_, PyAny>) -> String {
@@ -164,17 +187,20 @@ pub struct PyCancelToken(CancelFlag);
 #[pymethods]
 impl PyCancelToken {
     #[new]
-    fn new() -> Self {
-        Self::default()
+    fn new() -> PyResult<Self> {
+        guarded(|| Ok(Self::default()))
     }
     /// Asks the analysis watching this token to stop; it raises `JuncturaError`.
-    fn cancel(&self) {
-        self.0.cancel();
+    fn cancel(&self) -> PyResult<()> {
+        guarded(|| {
+            self.0.cancel();
+            Ok(())
+        })
     }
     /// `True` once `cancel()` was called.
     #[getter]
-    fn cancelled(&self) -> bool {
-        self.0.is_set()
+    fn cancelled(&self) -> PyResult<bool> {
+        guarded(|| Ok(self.0.is_set()))
     }
 }
 
@@ -231,8 +257,10 @@ pub(crate) fn rows3<T: numpy::Element + Copy>(py: Python<'_>, rows: Vec<[T; 3]>)
 /// Reads a triangle mesh from an OFF, OBJ or PLY file.
 #[pyfunction]
 fn read_mesh<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let (v, t) = py.detach(|| crate::mesh::read_mesh(&path))?;
-    Ok((rows3(py, v)?.into_any(), rows3(py, t)?.into_any()))
+    guarded(|| {
+        let (v, t) = py.detach(|| crate::mesh::read_mesh(&path))?;
+        Ok((rows3(py, v)?.into_any(), rows3(py, t)?.into_any()))
+    })
 }
 
 /// Shape radius f(p) per vertex: half the shape diameter.
@@ -247,10 +275,12 @@ fn shape_radius<'py>(
     aggregate: &str,
     ray_seed: i64,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let params = sdf_params(ray_count, cone_angle, aggregate, ray_seed)?;
-    let mesh = mesh_from(vertices, triangles)?;
-    let out = py.detach(|| SdfContext::new(&mesh).compute(&params, &crate::progress::Silent))?;
-    Ok(out.radius_per_vertex.into_pyarray(py))
+    guarded(|| {
+        let params = sdf_params(ray_count, cone_angle, aggregate, ray_seed)?;
+        let mesh = mesh_from(vertices, triangles)?;
+        let out = py.detach(|| SdfContext::new(&mesh).compute(&params, &crate::progress::Silent))?;
+        Ok(out.radius_per_vertex.into_pyarray(py))
+    })
 }
 
 /// Junction descriptor F(p) per vertex ([JASD] Eq. 2).
@@ -262,12 +292,14 @@ fn junction_descriptor<'py>(
     shape_radius: &Bound<'py, PyAny>,
     k_neighbors: i64,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let v = vertices_from(vertices, "vertices")?;
-    let f = values_from(shape_radius, "shape_radius", v.len())?;
-    let k =
-        usize::try_from(k_neighbors).map_err(|_| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))?;
-    let out = py.detach(|| crate::descriptor::junction_descriptor(&v, &f, k))?;
-    Ok(out.into_pyarray(py))
+    guarded(|| {
+        let v = vertices_from(vertices, "vertices")?;
+        let f = values_from(shape_radius, "shape_radius", v.len())?;
+        let k = usize::try_from(k_neighbors)
+            .map_err(|_| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))?;
+        let out = py.detach(|| crate::descriptor::junction_descriptor(&v, &f, k))?;
+        Ok(out.into_pyarray(py))
+    })
 }
 
 /// Diagnostics of a mesh as a dict (what validation found).
@@ -277,18 +309,20 @@ fn mesh_diagnostics<'py>(
     vertices: &Bound<'py, PyAny>,
     triangles: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mesh = mesh_from(vertices, triangles)?;
-    let d = mesh.diagnostics();
-    let out = PyDict::new(py);
-    out.set_item("vertex_count", d.vertex_count)?;
-    out.set_item("face_count", d.face_count)?;
-    out.set_item("boundary_edges", d.boundary_edges)?;
-    out.set_item("non_manifold_edges", d.non_manifold_edges)?;
-    out.set_item("degenerate_faces", d.degenerate_faces)?;
-    out.set_item("isolated_vertices", d.isolated_vertices)?;
-    out.set_item("components", d.components)?;
-    out.set_item("flipped_components", d.flipped_components)?;
-    Ok(out)
+    guarded(|| {
+        let mesh = mesh_from(vertices, triangles)?;
+        let d = mesh.diagnostics();
+        let out = PyDict::new(py);
+        out.set_item("vertex_count", d.vertex_count)?;
+        out.set_item("face_count", d.face_count)?;
+        out.set_item("boundary_edges", d.boundary_edges)?;
+        out.set_item("non_manifold_edges", d.non_manifold_edges)?;
+        out.set_item("degenerate_faces", d.degenerate_faces)?;
+        out.set_item("isolated_vertices", d.isolated_vertices)?;
+        out.set_item("components", d.components)?;
+        out.set_item("flipped_components", d.flipped_components)?;
+        Ok(out)
+    })
 }
 
 /// Mean curvature H per vertex (cotangent Laplacian, [Meyer03]); convex is positive.
@@ -298,8 +332,10 @@ fn mean_curvature<'py>(
     vertices: &Bound<'py, PyAny>,
     triangles: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let mesh = mesh_from(vertices, triangles)?;
-    Ok(py.detach(|| crate::baselines::mean_curvature(&mesh)).into_pyarray(py))
+    guarded(|| {
+        let mesh = mesh_from(vertices, triangles)?;
+        Ok(py.detach(|| crate::baselines::mean_curvature(&mesh)).into_pyarray(py))
+    })
 }
 
 /// Mesh saliency per vertex ([Lee05]).
@@ -309,8 +345,10 @@ fn mesh_saliency<'py>(
     vertices: &Bound<'py, PyAny>,
     triangles: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let mesh = mesh_from(vertices, triangles)?;
-    Ok(py.detach(|| crate::baselines::mesh_saliency(&mesh)).into_pyarray(py))
+    guarded(|| {
+        let mesh = mesh_from(vertices, triangles)?;
+        Ok(py.detach(|| crate::baselines::mesh_saliency(&mesh)).into_pyarray(py))
+    })
 }
 
 /// One junction: joint frame, handle loop, vertices and weights.
@@ -337,9 +375,11 @@ pub struct PyJunction {
 #[pymethods]
 impl PyJunction {
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let n: usize = self.vertices.bind(py).len()?;
-        let k: usize = self.loop_points.bind(py).len()?;
-        Ok(format!("Junction(index={}, radius={:.4}, vertices={n}, loop_points={k})", self.index, self.radius))
+        guarded(|| {
+            let n: usize = self.vertices.bind(py).len()?;
+            let k: usize = self.loop_points.bind(py).len()?;
+            Ok(format!("Junction(index={}, radius={:.4}, vertices={n}, loop_points={k})", self.index, self.radius))
+        })
     }
 }
 
@@ -361,9 +401,11 @@ pub struct PyAnalysis {
 #[pymethods]
 impl PyAnalysis {
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let n: usize = self.shape_radius.bind(py).len()?;
-        let j: usize = self.junctions.bind(py).len()?;
-        Ok(format!("Analysis(vertices={n}, junctions={j})"))
+        guarded(|| {
+            let n: usize = self.shape_radius.bind(py).len()?;
+            let j: usize = self.junctions.bind(py).len()?;
+            Ok(format!("Analysis(vertices={n}, junctions={j})"))
+        })
     }
 }
 
@@ -474,41 +516,43 @@ fn analyze<'py>(
     progress: Option<Bound<'py, PyAny>>,
     cancel: Option<PyRef<'py, PyCancelToken>>,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
-    let k = usize::try_from(k_neighbors)
-        .ok()
-        .filter(|&k| k >= 1)
-        .ok_or_else(|| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))?;
-    let params = crate::analysis::AnalyzeParams {
-        sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed)?,
-        k_neighbors: k,
-        descriptor: descriptor.parse()?,
-        extract: extract_params(threshold_quantile, junction_count, method)?,
-        denoise: denoise.into(),
-    };
-    if let Some(cb) = &progress
-        && !cb.is_callable()
-    {
-        return Err(
-            CoreError::invalid("progress", "a non-callable object", "a callable(fraction, stage) or None").into()
-        );
-    }
-    let mesh = mesh_from(vertices, triangles)?;
-    let monitor = PyMonitor::new(progress, cancel);
-    let result = py.detach(|| crate::analysis::analyze(&mesh, &params, &monitor));
-    let a = match result {
-        Ok(a) => a,
-        Err(e) => return Err(monitor.into_error(e)),
-    };
-    if let Some(err) = monitor.error.lock().ok().and_then(|mut e| e.take()) {
-        return Err(err);
-    }
-    let names: Vec<String> = a.timings.iter().map(|(k, _)| format!("seconds_{k}")).collect();
-    let mut info: Vec<(&str, f64)> = names.iter().map(String::as_str).zip(a.timings.iter().map(|t| t.1)).collect();
-    info.push(("filled_vertices", a.filled_vertices as f64));
-    info.push(("rays_cast", a.rays.0 as f64));
-    info.push(("rays_missed", a.rays.1 as f64));
-    info.extend(a.denoise.entries());
-    build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info)
+    guarded(|| {
+        let k = usize::try_from(k_neighbors)
+            .ok()
+            .filter(|&k| k >= 1)
+            .ok_or_else(|| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))?;
+        let params = crate::analysis::AnalyzeParams {
+            sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed)?,
+            k_neighbors: k,
+            descriptor: descriptor.parse()?,
+            extract: extract_params(threshold_quantile, junction_count, method)?,
+            denoise: denoise.into(),
+        };
+        if let Some(cb) = &progress
+            && !cb.is_callable()
+        {
+            return Err(
+                CoreError::invalid("progress", "a non-callable object", "a callable(fraction, stage) or None").into()
+            );
+        }
+        let mesh = mesh_from(vertices, triangles)?;
+        let monitor = PyMonitor::new(progress, cancel);
+        let result = py.detach(|| crate::analysis::analyze(&mesh, &params, &monitor));
+        let a = match result {
+            Ok(a) => a,
+            Err(e) => return Err(monitor.into_error(e)),
+        };
+        if let Some(err) = monitor.error.lock().ok().and_then(|mut e| e.take()) {
+            return Err(err);
+        }
+        let names: Vec<String> = a.timings.iter().map(|(k, _)| format!("seconds_{k}")).collect();
+        let mut info: Vec<(&str, f64)> = names.iter().map(String::as_str).zip(a.timings.iter().map(|t| t.1)).collect();
+        info.push(("filled_vertices", a.filled_vertices as f64));
+        info.push(("rays_cast", a.rays.0 as f64));
+        info.push(("rays_missed", a.rays.1 as f64));
+        info.extend(a.denoise.entries());
+        build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info)
+    })
 }
 
 /// Junctions from per-vertex fields already computed (no rays are cast).
@@ -526,28 +570,53 @@ fn extract_junctions<'py>(
     method: &str,
     denoise: bool,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
-    let params = extract_params(threshold_quantile, junction_count, method)?;
-    let mesh = mesh_from(vertices, triangles)?;
-    let f = values_from(shape_radius, "shape_radius", mesh.vertex_count())?;
-    let d = values_from(descriptor, "descriptor", mesh.vertex_count())?;
-    let (e, info, timings) = py.detach(|| -> crate::error::Result<_> {
-        let t0 = std::time::Instant::now();
-        let (smoothed, info) =
-            crate::analysis::analysed_mesh(&mesh, params.method, denoise.into(), &crate::progress::Silent)?;
-        let mut timings = Vec::new();
-        // The same stage names as `analyze`'s: the smoothing is not the extraction's time.
-        if info.measured() {
-            timings.push(("seconds_denoise", t0.elapsed().as_secs_f64()));
-        }
-        let t0 = std::time::Instant::now();
-        let params = crate::junction::ExtractParams { removed_noise: info.removed, ..params };
-        let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&mesh), &f, &d, &params)?;
-        timings.push(("seconds_junctions", t0.elapsed().as_secs_f64()));
-        Ok((e, info, timings))
-    })?;
-    let mut extra = timings;
-    extra.extend(info.entries());
-    build_analysis(py, &mesh, f, d, e, &extra)
+    guarded(|| {
+        let params = extract_params(threshold_quantile, junction_count, method)?;
+        let mesh = mesh_from(vertices, triangles)?;
+        let f = values_from(shape_radius, "shape_radius", mesh.vertex_count())?;
+        let d = values_from(descriptor, "descriptor", mesh.vertex_count())?;
+        let (e, info, timings) = py.detach(|| -> crate::error::Result<_> {
+            let t0 = std::time::Instant::now();
+            let (smoothed, info) =
+                crate::analysis::analysed_mesh(&mesh, params.method, denoise.into(), &crate::progress::Silent)?;
+            let mut timings = Vec::new();
+            // The same stage names as `analyze`'s: the smoothing is not the extraction's time.
+            if info.measured() {
+                timings.push(("seconds_denoise", t0.elapsed().as_secs_f64()));
+            }
+            let t0 = std::time::Instant::now();
+            let params = crate::junction::ExtractParams { removed_noise: info.removed, ..params };
+            let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&mesh), &f, &d, &params)?;
+            timings.push(("seconds_junctions", t0.elapsed().as_secs_f64()));
+            Ok((e, info, timings))
+        })?;
+        let mut extra = timings;
+        extra.extend(info.entries());
+        build_analysis(py, &mesh, f, d, e, &extra)
+    })
+}
+
+/// Test hook, not part of the API: panics at `site` so that a test can check that a Rust
+/// panic reaches Python as `junctura.JuncturaError`. `"main"` panics on the calling thread
+/// with the GIL held, `"detach"` inside `py.detach` (the GIL released, as the analysis runs),
+/// `"rayon"` in a rayon worker thread inside `py.detach` (rayon re-raises it on the caller).
+#[pyfunction]
+#[pyo3(name = "_force_panic")]
+fn force_panic(py: Python<'_>, site: &str) -> PyResult<()> {
+    guarded(|| match site {
+        "main" => panic!("forced panic on the calling thread"),
+        "detach" => py.detach(|| panic!("forced panic inside detach")),
+        "rayon" => py.detach(|| {
+            use rayon::prelude::*;
+            (0..64u32).into_par_iter().for_each(|i| {
+                if rayon::current_thread_index().is_some() {
+                    panic!("forced panic in rayon worker {i}");
+                }
+            });
+            Err(CoreError::invalid("site", "\"rayon\"", "a rayon worker to panic in (none ran)").into())
+        }),
+        _ => Err(CoreError::invalid("site", format!("{site:?}"), "\"main\", \"detach\" or \"rayon\"").into()),
+    })
 }
 
 #[pymodule]
@@ -565,5 +634,6 @@ fn junctura(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(extract_junctions, m)?)?;
     m.add_class::<PyAnalysis>()?;
     m.add_class::<PyJunction>()?;
+    m.add_function(wrap_pyfunction!(force_panic, m)?)?;
     Ok(())
 }
