@@ -80,7 +80,7 @@ impl<'a> Bytes<'a> {
     }
     /// `true` with probability about `1 / n`.
     pub fn one_in(&mut self, n: u8) -> bool {
-        self.u8() % n.max(1) == 0
+        self.u8().is_multiple_of(n.max(1))
     }
     /// One of `items`.
     pub fn pick<T: Copy>(&mut self, items: &[T]) -> T {
