@@ -14,7 +14,8 @@ import numpy.typing as npt
 __version__: str
 
 class JuncturaError(ValueError):
-    """Bad input or a failed (or cancelled) analysis."""
+    """Bad input, a failed (or cancelled) analysis, or a bug in the Rust core (a panic,
+    raised as "internal error: <message> (please report it)")."""
 
 class CancelToken:
     """A flag that stops a running analysis from another thread."""
@@ -75,7 +76,8 @@ def mesh_diagnostics(vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> dict[
     non_manifold_edges, degenerate_faces, isolated_vertices, components, flipped_components.
 
     Raises:
-        JuncturaError: the mesh is invalid (non-finite, index out of range, empty, all faces degenerate).
+        JuncturaError: the mesh is invalid (non-finite or beyond ±1e15, index out of range, empty,
+            all faces degenerate).
     """
 
 def mean_curvature(vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> npt.NDArray[np.float32]:
