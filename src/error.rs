@@ -28,6 +28,22 @@ pub enum JuncturaError {
         /// Its z coordinate.
         z: f32,
     },
+    /// A vertex coordinate is finite but beyond [`crate::mesh::MAX_COORDINATE`] in
+    /// magnitude, where the f32 arithmetic of the analysis (the BVH's boxes, squared
+    /// distances) overflows.
+    #[error("vertex {vertex} has a coordinate beyond ±{limit:e} ({x}, {y}, {z}): scale the mesh down")]
+    HugeCoordinate {
+        /// Index of the vertex.
+        vertex: usize,
+        /// Its x coordinate.
+        x: f32,
+        /// Its y coordinate.
+        y: f32,
+        /// Its z coordinate.
+        z: f32,
+        /// The largest magnitude accepted.
+        limit: f32,
+    },
     /// A face refers to a vertex that does not exist.
     #[error("face {face} references vertex {vertex} but the mesh has {vertex_count} vertices")]
     IndexOutOfRange {
@@ -83,6 +99,13 @@ pub enum JuncturaError {
     /// The run was cancelled through its cancel flag.
     #[error("the analysis was cancelled")]
     Cancelled,
+    /// A bug in junctura: a panic, caught where the Python binding calls the core and
+    /// reported instead of crossing into Python.
+    #[error("internal error: {message} (please report it)")]
+    Internal {
+        /// The panic's message.
+        message: String,
+    },
 }
 
 /// The crate's result type.
