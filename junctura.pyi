@@ -150,7 +150,12 @@ class Analysis:
         on the other threads). "welded_vertices" counts the input vertices that were
         copies of another (within 1e-5 of the bounding-box diagonal, as exporters write
         them along seams): the analysis runs on the welded surface at unit scale, and every
-        copy gets its vertex's results."""
+        copy gets its vertex's results. With method "junctura", "parts" counts the loose
+        parts junctions were looked for on ("open_parts" of them open), and
+        "small_pieces" (under 1 % of the area: eyes, teeth, buttons), "shells" (open and
+        enclosing no volume: planes, hair cards) and "convex_pieces" (spheres, boxes) the
+        ones skipped; "boundary_loops" counts holes and open ends; "reoriented_faces" the
+        faces turned to agree with their neighbours."""
 
 def analyze(
     vertices: npt.ArrayLike,

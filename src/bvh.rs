@@ -92,7 +92,15 @@ pub struct MeshBvh {
     tris: Vec<RtTriangle>,
     /// Mesh face index of every slot.
     face_of: Vec<u32>,
+    /// The ray group of every slot's face ([`MeshBvh::group_of_vertex`]), empty when the
+    /// mesh is one group (every ray sees every face).
+    groups: Vec<u32>,
+    /// The ray group of every vertex (empty as `groups`).
+    vertex_groups: Vec<u32>,
 }
+
+/// The ray group every closed component's rays see besides their own: the open ones.
+pub const OPEN_GROUP: u32 = u32::MAX;
 
 /// A ray hit: distance along the (unit) direction and the mesh face.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,7 +126,34 @@ impl MeshBvh {
         let bvh = build_cwbvh_from_tris(&input, BvhBuildParams::medium_build(), &mut build_time);
         let face_of: Vec<u32> = bvh.primitive_indices.iter().map(|&slot| faces[slot as usize]).collect();
         let tris = bvh.primitive_indices.iter().map(|&slot| RtTriangle::from(&input[slot as usize])).collect();
-        MeshBvh { bvh, tris, face_of }
+        // Each closed component is a group of its own, the open ones one group together: a
+        // closed piece inside another (an eye in a head, a tooth, a limb modelled apart and
+        // sunk into the body) is not the surface the other's rays leave through, while open
+        // patches may be parts of one surface.
+        let (groups, vertex_groups) = if mesh.diagnostics().components > 1 {
+            let closed = mesh.closed_components();
+            let comp = mesh.component_per_vertex();
+            let group = |v: u32| {
+                let c = comp[v as usize];
+                if closed[c as usize] { c } else { OPEN_GROUP }
+            };
+            let tris = mesh.triangles();
+            (
+                face_of.iter().map(|&f| group(tris[f as usize][0])).collect(),
+                (0..mesh.vertex_count() as u32).map(group).collect(),
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        MeshBvh { bvh, tris, face_of, groups, vertex_groups }
+    }
+
+    /// The ray group of vertex `v`: its component when that is closed, else
+    /// [`OPEN_GROUP`]. A ray from `v` leaves only through faces of its group or of
+    /// [`OPEN_GROUP`].
+    #[inline]
+    pub fn group_of_vertex(&self, v: usize) -> u32 {
+        self.vertex_groups.get(v).copied().unwrap_or(0)
     }
 
     /// Closest face that a ray from `origin` along the unit `dir` leaves the solid through,
@@ -127,7 +162,14 @@ impl MeshBvh {
     /// the whole traversal compiled with them.
     #[inline(always)]
     pub fn closest_exit(&self, origin: Vec3, dir: Vec3, tmin: f32) -> Option<Hit> {
-        self.closest_exit_by(origin, dir, tmin, |node, ray, oct_inv4| node.intersect_ray(ray, oct_inv4))
+        self.closest_exit_in(origin, dir, tmin, OPEN_GROUP)
+    }
+
+    /// [`MeshBvh::closest_exit`] for a ray of ray group `group` ([`MeshBvh::group_of_vertex`]):
+    /// faces of other closed components are passed through.
+    #[inline(always)]
+    pub fn closest_exit_in(&self, origin: Vec3, dir: Vec3, tmin: f32, group: u32) -> Option<Hit> {
+        self.closest_exit_by(origin, dir, tmin, group, |node, ray, oct_inv4| node.intersect_ray(ray, oct_inv4))
     }
 
     /// [`MeshBvh::closest_exit`] with the node test of [`child_hits_avx2`] (the same hits, bit
@@ -138,8 +180,8 @@ impl MeshBvh {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,avx2,bmi1,bmi2,fma,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2")]
     #[inline]
-    pub(crate) fn closest_exit_avx2(&self, origin: Vec3, dir: Vec3, tmin: f32) -> Option<Hit> {
-        self.closest_exit_by(origin, dir, tmin, |node, ray, oct_inv4| child_hits_avx2(node, ray, oct_inv4))
+    pub(crate) fn closest_exit_avx2(&self, origin: Vec3, dir: Vec3, tmin: f32, group: u32) -> Option<Hit> {
+        self.closest_exit_by(origin, dir, tmin, group, |node, ray, oct_inv4| child_hits_avx2(node, ray, oct_inv4))
     }
 
     /// The traversal of [`MeshBvh::closest_exit`] with a given node test (which children of a
@@ -150,6 +192,7 @@ impl MeshBvh {
         origin: Vec3,
         dir: Vec3,
         tmin: f32,
+        group: u32,
         node_hits: impl Fn(&CwBvhNode, &Ray, u32) -> u32,
     ) -> Option<Hit> {
         let d = Vec3A::from(nudge_axis_aligned(dir));
@@ -165,7 +208,11 @@ impl MeshBvh {
         obvhs::traverse!(self.bvh, node, state, node_hits(node, &ray, state.oct_inv4), {
             let slot = state.primitive_id as usize;
             let t = &tris[slot];
-            let t = if t.ng.dot(d) >= 0.0 { f32::INFINITY } else { t.intersect(&ray) };
+            let other = !self.groups.is_empty() && {
+                let g = self.groups[slot];
+                g != group && g != OPEN_GROUP
+            };
+            let t = if other || t.ng.dot(d) >= 0.0 { f32::INFINITY } else { t.intersect(&ray) };
             if t < ray.tmax {
                 hit.primitive_id = state.primitive_id;
                 hit.t = t;
@@ -176,12 +223,13 @@ impl MeshBvh {
     }
 
     /// The same query as [`MeshBvh::closest_exit`] by testing every triangle (an oracle).
-    pub fn closest_exit_brute_force(&self, origin: Vec3, dir: Vec3, tmin: f32) -> Option<Hit> {
+    pub fn closest_exit_brute_force(&self, origin: Vec3, dir: Vec3, tmin: f32, group: u32) -> Option<Hit> {
         let d = Vec3A::from(nudge_axis_aligned(dir));
         let ray = Ray::new(origin.into(), d, tmin, f32::INFINITY);
         let mut best: Option<Hit> = None;
         for (slot, t) in self.tris.iter().enumerate() {
-            if t.ng.dot(d) >= 0.0 {
+            let other = self.groups.get(slot).is_some_and(|&g| g != group && g != OPEN_GROUP);
+            if other || t.ng.dot(d) >= 0.0 {
                 continue;
             }
             let h = t.intersect(&ray);
@@ -246,7 +294,7 @@ mod tests {
             let portable = bvh.closest_exit(o, d, 1e-4);
             // SAFETY: as above.
             #[allow(unsafe_code, reason = "calling a function compiled for CPU features checked at run time")]
-            let fast = unsafe { bvh.closest_exit_avx2(o, d, 1e-4) };
+            let fast = unsafe { bvh.closest_exit_avx2(o, d, 1e-4, OPEN_GROUP) };
             assert_eq!(portable, fast, "ray {k}");
             hits += usize::from(portable.is_some());
         }

@@ -188,3 +188,62 @@ fn reversed_faces_are_turned_back() {
     assert_eq!(a.shape_radius, base.shape_radius);
     assert_eq!(a.extraction, base.extraction);
 }
+
+/// Appends a shape's vertices and faces to a mesh.
+fn add_shape(v: &mut Vec<[f32; 3]>, t: &mut Vec<[u32; 3]>, (sv, st): junctura::shapes::Shape) {
+    let o = v.len() as u32;
+    v.extend(sv);
+    t.extend(st.into_iter().map(|f| f.map(|i| i + o)));
+}
+
+/// Eyes modelled as small closed spheres inside the head: the head's shape radius is the
+/// same as without them (its rays pass through the eyes), no junction lies on an eye, the
+/// junctions are the same, and the pieces are counted.
+#[test]
+fn small_pieces_inside_a_part_leave_it_alone() {
+    let (v, t) = figure();
+    let base = run(v.clone(), t.clone());
+    let (mut ve, mut te) = (v.clone(), t.clone());
+    for x in [-0.12f32, 0.12] {
+        add_shape(&mut ve, &mut te, junctura::shapes::icosphere(0.08, 2, [x, -0.12, 1.45]));
+    }
+    let a = run(ve, te);
+    let n = v.len();
+    let changed =
+        (0..n).filter(|&i| (a.shape_radius[i] - base.shape_radius[i]).abs() > 1e-6 * base.shape_radius[i]).count();
+    assert_eq!(changed, 0, "{changed} vertices of the figure got another shape radius");
+    for j in &a.extraction.junctions {
+        assert!(j.vertices.iter().all(|&i| (i as usize) < n), "a junction on an eye");
+    }
+    let diag = TriMesh::new(v, t).unwrap().bbox_diagonal();
+    assert!(loop_agreement_f1(&loops(&a), &loops(&base), f64::from(diag)) >= 0.99);
+    let count = |k: &str| a.extraction.counters.iter().find(|c| c.0 == k).map(|c| c.1);
+    assert_eq!(count("small_pieces"), Some(2.0));
+    assert_eq!(count("parts"), Some(1.0));
+}
+
+/// Holes punched in the figure away from its junctions, and an arm cut off at the elbow
+/// (an open tube end): the rays that leave through a hole are misses, and the junctions
+/// are those of the closed figure where the surface is there.
+#[test]
+fn holes_and_a_cut_off_limb_keep_the_junctions_of_the_closed_mesh() {
+    let (v, t) = figure();
+    let base = run(v.clone(), t.clone());
+    let diag = TriMesh::new(v.clone(), t.clone()).unwrap().bbox_diagonal();
+    let centroid = |f: &[u32; 3]| f.iter().fold(Vec3::ZERO, |a, &i| a + Vec3::from(v[i as usize])) / 3.0;
+    // Holes: the faces within 0.06 of a few points on the body's front and back.
+    let holes = [Vec3::new(0.0, -0.5, 0.0), Vec3::new(0.0, 0.5, -0.2), Vec3::new(0.2, -0.45, 0.3)];
+    let holed: Vec<[u32; 3]> =
+        t.iter().copied().filter(|f| holes.iter().all(|h| centroid(f).distance(*h) > 0.06)).collect();
+    assert!(holed.len() < t.len());
+    let a = run(v.clone(), holed);
+    assert!(a.extraction.counters.iter().any(|c| c.0 == "boundary_loops" && c.1 >= 3.0));
+    let f1 = loop_agreement_f1(&loops(&a), &loops(&base), f64::from(diag));
+    assert!(f1 >= 0.9, "holes: F1 {f1} against the closed figure");
+    // The right arm cut off beyond its middle: its shoulder is still a junction.
+    let cut: Vec<[u32; 3]> = t.iter().copied().filter(|f| centroid(f).x < 1.2).collect();
+    let b = run(v, cut);
+    let kept: Vec<Vec<[f32; 3]>> = loops(&base).into_iter().filter(|l| l.iter().all(|p| p[0] < 1.2)).collect();
+    let f1 = loop_agreement_f1(&loops(&b), &kept, f64::from(diag));
+    assert!(f1 >= 0.9, "cut-off arm: F1 {f1} against the closed figure's junctions that are left");
+}

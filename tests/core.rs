@@ -189,7 +189,7 @@ fn bvh_exit_hits_match_brute_force() {
         let dirs = [-n, (-n + Vec3::new(0.3, 0.2, -0.1)).normalize(), Vec3::new(0.8, 0.1, 0.3).normalize(), n];
         for (k, d) in dirs.into_iter().enumerate() {
             let a = bvh.closest_exit(p, d, eps);
-            let b = bvh.closest_exit_brute_force(p, d, eps);
+            let b = bvh.closest_exit_brute_force(p, d, eps, junctura::bvh::OPEN_GROUP);
             match (a, b) {
                 (Some(a), Some(b)) => {
                     assert_close!(a.t, b.t, 1e-5 * m.bbox_diagonal(), "vertex {i} ray {k}");

@@ -811,21 +811,26 @@ const DESCRIPTOR_FLOOR: f32 = 0.002;
 /// cap flatter than that (a sphere's cap, a cube's corner) is not a part.
 const MIN_PROTRUSION: f32 = 0.3;
 
-/// Whether a candidate shows articulation at all, whatever the classifier says: it is not
-/// on a convex component ([`crate::mesh::convexity`]: a sphere, a cube, a capsule, an eye),
-/// the part it cuts off protrudes ([`MIN_PROTRUSION`]), and either the shape radius changes
-/// across it ([`DESCRIPTOR_FLOOR`]) or it is a skeleton bend that cuts the mesh in two (an
-/// elbow; a bend around a loop, such as a torus, is none). Featureless shapes get no junction.
-fn has_evidence(mesh: &TriMesh, convex: &[bool], c: &CandidateCut) -> bool {
+/// Whether a candidate's loop lies on the parts junctions are looked for on
+/// ([`crate::mesh::parts`]: not on a small piece, a shell or a convex piece).
+fn on_parts(mesh: &TriMesh, searched: &[bool], c: &CandidateCut) -> bool {
     use crate::loops::Site;
-    let on_convex = c.ring.sites.iter().any(|site| {
+    c.ring.sites.iter().all(|site| {
         let v = match *site {
             Site::Vertex(v) | Site::Edge { a: v, .. } => v,
         };
-        convex.get(mesh.component_per_vertex()[v as usize] as usize).copied().unwrap_or(false)
-    });
+        searched.get(mesh.component_per_vertex()[v as usize] as usize).copied().unwrap_or(true)
+    })
+}
+
+/// Whether a candidate shows articulation at all, whatever the classifier says: the part it
+/// cuts off protrudes ([`MIN_PROTRUSION`]), and either the shape radius changes across it
+/// ([`DESCRIPTOR_FLOOR`]) or it is a skeleton bend that cuts the mesh in two (an elbow; a
+/// bend around a loop, such as a torus, is none). With [`on_parts`] (convex pieces are
+/// skipped), featureless shapes get no junction.
+fn has_evidence(c: &CandidateCut) -> bool {
     let bend = c.kind == CandidateKind::Bend && c.separates;
-    !on_convex && c.protrusion >= MIN_PROTRUSION && (c.descriptor >= DESCRIPTOR_FLOOR || bend)
+    c.protrusion >= MIN_PROTRUSION && (c.descriptor >= DESCRIPTOR_FLOOR || bend)
 }
 
 /// See the module docs.
@@ -847,14 +852,20 @@ pub(crate) fn extract(
     // Centre and radius of each kept cut.
     let mut kept: Vec<(Vec3, f32)> = Vec::new();
     let mut duplicates = 0usize;
-    let convex = (params.junction_count.is_none()).then(|| crate::mesh::convexity::convex_components(mesh));
-    let mut no_evidence = 0usize;
+    let parts = crate::mesh::parts::Parts::new(mesh);
+    let searched: Vec<bool> = parts.kind.iter().map(|k| k.has_junctions()).collect();
+    let (mut no_evidence, mut skipped_parts) = (0usize, 0usize);
     for (score, c) in scored {
-        if let Some(convex) = &convex
-            && !has_evidence(mesh, convex, &c)
-        {
-            no_evidence += 1;
-            continue;
+        // A forced count takes the best candidates wherever they are.
+        if params.junction_count.is_none() {
+            if !on_parts(mesh, &searched, &c) {
+                skipped_parts += 1;
+                continue;
+            }
+            if !has_evidence(&c) {
+                no_evidence += 1;
+                continue;
+            }
         }
         match params.junction_count {
             Some(k) if cuts.len() >= k => break,
@@ -884,7 +895,11 @@ pub(crate) fn extract(
             ("candidates", total as f64),
             ("duplicate_cuts", duplicates as f64),
             ("cuts_without_evidence", no_evidence as f64),
-        ],
+            ("cuts_on_skipped_pieces", skipped_parts as f64),
+        ]
+        .into_iter()
+        .chain(parts.entries())
+        .collect(),
     }
 }
 

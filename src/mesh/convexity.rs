@@ -22,13 +22,7 @@ pub fn hull_volume_shares(mesh: &TriMesh) -> Vec<Option<f64>> {
     let parts = mesh.diagnostics().components;
     let comp = mesh.component_per_vertex();
     let mut volume = vec![0.0f64; parts];
-    let mut count = vec![0usize; parts];
-    let mut open = vec![false; parts];
-    for &c in comp {
-        count[c as usize] += 1;
-    }
-    // Edges with other than two faces make a component open.
-    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * mesh.face_count());
+    let open: Vec<bool> = mesh.closed_components().into_iter().map(|c| !c).collect();
     for (f, t) in mesh.triangles().iter().enumerate() {
         if mesh.is_degenerate(f) {
             continue;
@@ -36,41 +30,37 @@ pub fn hull_volume_shares(mesh: &TriMesh) -> Vec<Option<f64>> {
         let c = comp[t[0] as usize];
         let p = |i: u32| DVec3::from(mesh.vertices()[i as usize].map(f64::from));
         volume[c as usize] += p(t[0]).dot(p(t[1]).cross(p(t[2]))) / 6.0;
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            edges.push((a.min(b), a.max(b), c));
-        }
     }
-    edges.sort_unstable();
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i + 1;
-        while j < edges.len() && edges[j].0 == edges[i].0 && edges[j].1 == edges[i].1 {
-            j += 1;
-        }
-        if j - i != 2 {
-            open[edges[i].2 as usize] = true;
-        }
-        i = j;
+    let hulls = hull_volumes(mesh, &open.iter().map(|o| !o).collect::<Vec<_>>());
+    (0..parts)
+        .map(|c| {
+            if open[c] || volume[c] <= 0.0 {
+                return None;
+            }
+            hulls[c].filter(|&h| h > 0.0).map(|h| volume[c] / h)
+        })
+        .collect()
+}
+
+/// The volume of the convex hull of every component `which` selects (`None` for the others
+/// and where no hull can be built).
+pub(crate) fn hull_volumes(mesh: &TriMesh, which: &[bool]) -> Vec<Option<f64>> {
+    let parts = which.len();
+    let comp = mesh.component_per_vertex();
+    let mut count = vec![0usize; parts];
+    for &c in comp {
+        count[c as usize] += 1;
     }
     let mut points: Vec<Vec<parry3d::math::Vector3>> = vec![Vec::new(); parts];
     for (v, &c) in comp.iter().enumerate() {
         let c = c as usize;
         let step = count[c].div_ceil(HULL_POINTS).max(1);
-        if !open[c] && v % step == 0 {
+        if which[c] && v % step == 0 {
             let p = mesh.vertices()[v];
             points[c].push(parry3d::math::Vector3::new(p[0], p[1], p[2]));
         }
     }
-    (0..parts)
-        .map(|c| {
-            if open[c] || points[c].len() < 4 || volume[c] <= 0.0 {
-                return None;
-            }
-            let hull = hull_volume(&points[c])?;
-            (hull > 0.0).then(|| volume[c] / hull)
-        })
-        .collect()
+    (0..parts).map(|c| if which[c] && points[c].len() >= 4 { hull_volume(&points[c]) } else { None }).collect()
 }
 
 /// The volume of the convex hull of `points`, or `None` when the hull cannot be built

@@ -15,6 +15,7 @@ pub mod denoise;
 mod fans;
 mod io;
 mod orientation;
+pub mod parts;
 mod prepare;
 mod topology;
 mod weld;
@@ -234,6 +235,16 @@ impl TriMesh {
     pub fn bbox_diagonal(&self) -> f32 {
         (self.bbox_max - self.bbox_min).length()
     }
+    /// Per connected component, whether it is closed (every edge between two faces).
+    pub fn closed_components(&self) -> Vec<bool> {
+        topology::closed_components(
+            &self.triangles,
+            &self.degenerate,
+            &self.component_per_vertex,
+            self.diagnostics.components,
+        )
+    }
+
     /// What validation found.
     pub fn diagnostics(&self) -> &MeshDiagnostics {
         &self.diagnostics

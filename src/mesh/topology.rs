@@ -150,3 +150,37 @@ impl PartialOrd for NearestFirst {
         Some(self.cmp(o))
     }
 }
+
+/// Per component (`component_per_vertex`, `components` of them), whether it is closed:
+/// every edge of its non-degenerate faces has exactly two faces.
+pub(crate) fn closed_components(
+    triangles: &[[u32; 3]],
+    degenerate: &[bool],
+    component_per_vertex: &[u32],
+    components: usize,
+) -> Vec<bool> {
+    let mut e: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 3);
+    for (f, t) in triangles.iter().enumerate() {
+        if degenerate[f] {
+            continue;
+        }
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            e.push((a.min(b), a.max(b)));
+        }
+    }
+    e.sort_unstable();
+    let mut closed = vec![true; components];
+    let mut i = 0;
+    while i < e.len() {
+        let mut j = i + 1;
+        while j < e.len() && e[j] == e[i] {
+            j += 1;
+        }
+        if j - i != 2 {
+            closed[component_per_vertex[e[i].0 as usize] as usize] = false;
+        }
+        i = j;
+    }
+    closed
+}

@@ -105,7 +105,10 @@ impl<'m> SdfContext<'m> {
         eps: f32,
         scratch: &mut Vec<(f32, f32)>,
     ) -> (Option<f32>, u32) {
-        self.vertex_diameter_with(v, samples, params, eps, scratch, |p, d, e| self.bvh.closest_exit_avx2(p, d, e))
+        let group = self.bvh.group_of_vertex(v);
+        self.vertex_diameter_with(v, samples, params, eps, scratch, |p, d, e| {
+            self.bvh.closest_exit_avx2(p, d, e, group)
+        })
     }
 
     /// The shape radius of one vertex from the same rays as [`SdfContext::compute`], each
@@ -114,7 +117,8 @@ impl<'m> SdfContext<'m> {
     pub fn vertex_radius_brute_force(&self, v: usize, params: &SdfParams) -> Option<f32> {
         let samples = ConeSamples::new(params.ray_count, params.cone_angle);
         let eps = params.origin_offset_rel * self.mesh.bbox_diagonal();
-        let cast = |p, d, eps| self.bvh.closest_exit_brute_force(p, d, eps);
+        let group = self.bvh.group_of_vertex(v);
+        let cast = |p, d, eps| self.bvh.closest_exit_brute_force(p, d, eps, group);
         self.vertex_diameter_with(v, &samples, params, eps, &mut Vec::new(), cast).0.map(|d| 0.5 * d)
     }
 
@@ -155,8 +159,9 @@ impl<'m> SdfContext<'m> {
                         )]
                         return unsafe { self.vertex_diameter_bvh_v3(v as usize, &samples, params, eps, scratch) };
                     }
+                    let group = self.bvh.group_of_vertex(v as usize);
                     self.vertex_diameter_with(v as usize, &samples, params, eps, scratch, |p, d, e| {
-                        self.bvh.closest_exit(p, d, e)
+                        self.bvh.closest_exit_in(p, d, e, group)
                     })
                 })
                 .collect();
