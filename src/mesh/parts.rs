@@ -195,7 +195,7 @@ mod tests {
         // A figure (a part), two small spheres (eyes), a hair card (a shell) and an open
         // cylinder without its caps (an open part).
         let (mut v, mut t) = crate::shapes::Figure::humanoid(0.3, 0.0).mesh(0.08);
-        let mut add = |(sv, st): crate::shapes::Shape, v: &mut Vec<[f32; 3]>, t: &mut Vec<[u32; 3]>| {
+        let add = |(sv, st): crate::shapes::Shape, v: &mut Vec<[f32; 3]>, t: &mut Vec<[u32; 3]>| {
             let o = v.len() as u32;
             v.extend(sv);
             t.extend(st.into_iter().map(|f| f.map(|i| i + o)));
