@@ -10,6 +10,7 @@ use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with}
 use crate::error::{JuncturaError, Result};
 use crate::junction::improved::{junctura_descriptor, junctura_descriptor_with, smoothed_log_radius};
 use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions_with};
+use crate::mesh::refine::{MIN_VERTICES, refine};
 use crate::mesh::{Prepared, TriMesh};
 use crate::progress::{Monitor, checkpoint};
 use crate::sdf::{SdfContext, SdfParams};
@@ -288,6 +289,12 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
         timings.push(("denoise", t0.elapsed().as_secs_f64()));
     }
     let mesh = smoothed.as_ref().unwrap_or(mesh);
+    // A coarse mesh is walked on a refined copy of its surface ([`refine`]; junctura's
+    // method only). Rays are cast from its own vertices, and every field the extraction
+    // reads is carried to the new vertices from them, so that re-extracting from the
+    // fields returned (`extract`) gives the same junctions.
+    let refined = if params.extract.method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
+    let work = refined.as_ref().map_or(mesh, |r| &r.mesh);
     checkpoint(monitor, 0.0, "bvh")?;
     // The descriptor's neighbour graph needs only the vertices: it is built while the BVH
     // build, which hardly runs in parallel, leaves the other threads idle.
@@ -297,7 +304,7 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
         || SdfContext::new(mesh),
         || {
             let t = Instant::now();
-            junction_kind.then(|| KnnGraph::new(mesh.vertices(), params.k_neighbors).map(|g| (g, t.elapsed())))
+            junction_kind.then(|| KnnGraph::new(work.vertices(), params.k_neighbors).map(|g| (g, t.elapsed())))
         },
     );
     timings.push(("bvh", t0.elapsed().as_secs_f64()));
@@ -311,29 +318,37 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
     timings.push(("shape_radius", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.85, "descriptor")?;
     let t0 = Instant::now();
+    let lift = |x: &[f32]| refined.as_ref().map_or_else(|| x.to_vec(), |r| r.lift(x));
+    let f_work = lift(&sdf.radius_per_vertex);
     // junctura's descriptor and its extraction both start from log f smoothed on the mesh:
     // it is computed once.
-    let smoothed_log = (junction_kind && params.extract.method == Method::Junctura)
-        .then(|| smoothed_log_radius(mesh, &sdf.radius_per_vertex));
+    let smoothed_log =
+        (junction_kind && params.extract.method == Method::Junctura).then(|| smoothed_log_radius(work, &f_work));
     // The junction descriptors on the graph built beside the BVH; the baselines as usual.
-    let descriptor = match (&graph, &smoothed_log) {
+    let descriptor_work = match (&graph, &smoothed_log) {
         (Some(g), Some(s)) => junctura_descriptor_with(g, s),
-        (Some(g), None) => junction_descriptor_with(g, &sdf.radius_per_vertex),
-        (None, _) => descriptor_field(
+        (Some(g), None) => junction_descriptor_with(g, &f_work),
+        (None, _) => lift(&descriptor_field(
             mesh,
             &sdf.radius_per_vertex,
             params.descriptor,
             params.extract.method,
             params.k_neighbors,
-        )?,
+        )?),
     };
+    let descriptor = descriptor_work[..mesh.vertex_count()].to_vec();
     timings.push(("descriptor", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.92, "junctions")?;
     let t0 = Instant::now();
     // The extraction is told how much noise was smoothed off (none for a clean mesh).
     let extract = ExtractParams { removed_noise: denoise.removed, ..params.extract };
-    let extraction =
-        extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &extract, smoothed_log.as_deref())?;
+    let extraction = match &refined {
+        None => extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &extract, smoothed_log.as_deref())?,
+        Some(r) => {
+            let e = extract_junctions_with(work, &f_work, &r.lift(&descriptor), &extract, smoothed_log.as_deref())?;
+            e.to_base(r, mesh)
+        }
+    };
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 1.0, "done")?;
     Ok(Analysis {
@@ -402,7 +417,12 @@ pub fn extract(
     }
     let t0 = Instant::now();
     let params = ExtractParams { removed_noise: info.removed, ..*params };
-    let e = crate::junction::extract_junctions(smoothed.as_ref().unwrap_or(&prepared.mesh), &f, &d, &params)?;
+    let mesh = smoothed.as_ref().unwrap_or(&prepared.mesh);
+    let refined = if params.method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
+    let e = match &refined {
+        None => crate::junction::extract_junctions(mesh, &f, &d, &params)?,
+        Some(r) => crate::junction::extract_junctions(&r.mesh, &r.lift(&f), &r.lift(&d), &params)?.to_base(r, mesh),
+    };
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
     // The descriptor came in the input's unit: so do the paper method's scores.
     Ok((e.to_input(&prepared, 1.0), info, timings))

@@ -23,4 +23,5 @@ pub mod junction;
 pub mod progress;
 #[cfg(feature = "python")]
 mod python;
+pub mod rig;
 pub mod sdf;

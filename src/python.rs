@@ -371,6 +371,8 @@ pub struct PyJunction {
     weights: Py<PyAny>,
     #[pyo3(get)]
     score: f64,
+    #[pyo3(get)]
+    parts: Py<PyAny>,
 }
 
 #[pymethods]
@@ -380,6 +382,66 @@ impl PyJunction {
             let n: usize = self.vertices.bind(py).len()?;
             let k: usize = self.loop_points.bind(py).len()?;
             Ok(format!("Junction(index={}, radius={:.4}, vertices={n}, loop_points={k})", self.index, self.radius))
+        })
+    }
+}
+
+/// One part of the mesh cut along the handle loops.
+#[pyclass(name = "Part", module = "junctura", frozen)]
+pub struct PyPart {
+    #[pyo3(get)]
+    index: usize,
+    #[pyo3(get)]
+    face_count: usize,
+    #[pyo3(get)]
+    area: f64,
+    #[pyo3(get)]
+    center: Py<PyAny>,
+    #[pyo3(get)]
+    junctions: Py<PyAny>,
+}
+
+#[pymethods]
+impl PyPart {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        guarded(|| {
+            let j: usize = self.junctions.bind(py).len()?;
+            Ok(format!(
+                "Part(index={}, face_count={}, area={:.4}, junctions={j})",
+                self.index, self.face_count, self.area
+            ))
+        })
+    }
+}
+
+/// Joints, hierarchy and bones.
+#[pyclass(name = "Skeleton", module = "junctura", frozen)]
+pub struct PySkeleton {
+    #[pyo3(get)]
+    joints: Py<PyAny>,
+    #[pyo3(get)]
+    parents: Py<PyAny>,
+    #[pyo3(get)]
+    names: Py<PyAny>,
+    #[pyo3(get)]
+    part_of_joint: Py<PyAny>,
+    #[pyo3(get)]
+    bones: Py<PyAny>,
+    #[pyo3(get)]
+    bone_names: Py<PyAny>,
+    #[pyo3(get)]
+    bone_parents: Py<PyAny>,
+    #[pyo3(get)]
+    root_part: usize,
+}
+
+#[pymethods]
+impl PySkeleton {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        guarded(|| {
+            let j: usize = self.names.bind(py).len()?;
+            let b: usize = self.bone_names.bind(py).len()?;
+            Ok(format!("Skeleton(joints={j}, bones={b}, root_part={})", self.root_part))
         })
     }
 }
@@ -397,6 +459,16 @@ pub struct PyAnalysis {
     junctions: Py<PyAny>,
     #[pyo3(get)]
     diagnostics: Py<PyAny>,
+    #[pyo3(get)]
+    part_per_face: Py<PyAny>,
+    #[pyo3(get)]
+    parts: Py<PyAny>,
+    #[pyo3(get)]
+    skeleton: Py<PyAny>,
+    #[pyo3(get)]
+    skin_bones: Py<PyAny>,
+    #[pyo3(get)]
+    skin_weights: Py<PyAny>,
 }
 
 #[pymethods]
@@ -414,6 +486,13 @@ fn vec3(py: Python<'_>, v: glam::Vec3) -> Py<PyAny> {
     v.to_array().to_vec().into_pyarray(py).into_any().unbind()
 }
 
+fn rows4<T: numpy::Element + Copy>(py: Python<'_>, rows: Vec<[T; 4]>) -> PyResult<Bound<'_, PyArray2<T>>> {
+    let n = rows.len();
+    let flat: Vec<T> = rows.into_iter().flatten().collect();
+    let a = Array2::from_shape_vec((n, 4), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(a.into_pyarray(py))
+}
+
 fn build_analysis<'py>(
     py: Python<'py>,
     mesh: &TriMesh,
@@ -421,9 +500,12 @@ fn build_analysis<'py>(
     descriptor: Vec<f32>,
     extraction: crate::junction::Extraction,
     extra: &[(&str, f64)],
+    root_part: Option<usize>,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
+    let rig = py.detach(|| crate::rig::build_rig(mesh, &extraction, &shape_radius, root_part))?;
     let junctions = pyo3::types::PyList::empty(py);
     for (index, j) in extraction.junctions.into_iter().enumerate() {
+        let jp = rig.junction_parts.get(index).copied().unwrap_or([0, 0]);
         let pj = PyJunction {
             index,
             center: vec3(py, j.center),
@@ -433,6 +515,7 @@ fn build_analysis<'py>(
             vertices: j.vertices.into_pyarray(py).into_any().unbind(),
             weights: j.weights.into_pyarray(py).into_any().unbind(),
             score: f64::from(j.score),
+            parts: jp.map(|p| p as i32).to_vec().into_pyarray(py).into_any().unbind(),
         };
         junctions.append(Bound::new(py, pj)?)?;
     }
@@ -461,16 +544,64 @@ fn build_analysis<'py>(
             diag.set_item(k, v)?;
         }
     }
-    for (k, v) in extraction.counters {
+    for (k, v) in extraction.counters.into_iter().chain(rig.counters.iter().copied()) {
         diag.set_item(k, v as i64)?;
     }
     diag.set_item("timings", timings)?;
+    let parts = pyo3::types::PyList::empty(py);
+    for (index, p) in rig.parts.iter().enumerate() {
+        let pp = PyPart {
+            index,
+            face_count: p.faces,
+            area: f64::from(p.area),
+            center: vec3(py, p.center),
+            junctions: p.junctions.iter().map(|&j| j as i32).collect::<Vec<i32>>().into_pyarray(py).into_any().unbind(),
+        };
+        parts.append(Bound::new(py, pp)?)?;
+    }
+    let sk = &rig.skeleton;
+    let skeleton = PySkeleton {
+        joints: rows3(py, sk.joints.iter().map(|p| p.to_array()).collect())?.into_any().unbind(),
+        parents: sk.parent.clone().into_pyarray(py).into_any().unbind(),
+        names: pyo3::types::PyList::new(py, &sk.names)?.into_any().unbind(),
+        part_of_joint: sk
+            .part_of_joint
+            .iter()
+            .map(|&p| p as i32)
+            .collect::<Vec<i32>>()
+            .into_pyarray(py)
+            .into_any()
+            .unbind(),
+        bones: {
+            let flat: Vec<i32> = sk.bones.iter().flat_map(|b| [b.head as i32, b.tail as i32]).collect();
+            Array2::from_shape_vec((sk.bones.len(), 2), flat)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?
+                .into_pyarray(py)
+                .into_any()
+                .unbind()
+        },
+        bone_names: pyo3::types::PyList::new(py, sk.bones.iter().map(|b| b.name.as_str()))?.into_any().unbind(),
+        bone_parents: sk.bones.iter().map(|b| b.parent).collect::<Vec<i32>>().into_pyarray(py).into_any().unbind(),
+        root_part: sk.root_part as usize,
+    };
     let a = PyAnalysis {
         shape_radius: shape_radius.into_pyarray(py).into_any().unbind(),
         descriptor: descriptor.into_pyarray(py).into_any().unbind(),
         junction_per_vertex: extraction.junction_per_vertex.into_pyarray(py).into_any().unbind(),
         junctions: junctions.into_any().unbind(),
         diagnostics: diag.into_any().unbind(),
+        part_per_face: rig
+            .part_per_face
+            .iter()
+            .map(|&p| p as i32)
+            .collect::<Vec<i32>>()
+            .into_pyarray(py)
+            .into_any()
+            .unbind(),
+        parts: parts.into_any().unbind(),
+        skeleton: Bound::new(py, skeleton)?.into_any().unbind(),
+        skin_bones: rows4(py, rig.skin.bones)?.into_any().unbind(),
+        skin_weights: rows4(py, rig.skin.weights)?.into_any().unbind(),
     };
     Bound::new(py, a)
 }
@@ -495,11 +626,22 @@ fn extract_params(
     Ok(p)
 }
 
+/// `root_part`: a part index, or None / -1 for the central part.
+fn root_part_from(root_part: Option<i64>) -> PyResult<Option<usize>> {
+    match root_part {
+        None | Some(-1) => Ok(None),
+        Some(r) if r >= 0 => Ok(Some(r as usize)),
+        Some(r) => {
+            Err(CoreError::invalid("root_part", r, "a part index >= 0, or -1 / None for the central part").into())
+        }
+    }
+}
+
 /// Shape radius, descriptor and junctions in one call.
 #[pyfunction]
 #[pyo3(signature = (vertices, triangles, *, ray_count=30, cone_angle=120.0, aggregate="median", k_neighbors=20,
                     threshold_quantile=0.5, junction_count=None, descriptor="junction", method="junctura",
-                    denoise=true, ray_seed=0, progress=None, cancel=None))]
+                    denoise=true, ray_seed=0, root_part=None, progress=None, cancel=None))]
 #[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
 fn analyze<'py>(
     py: Python<'py>,
@@ -515,6 +657,7 @@ fn analyze<'py>(
     method: &str,
     denoise: bool,
     ray_seed: i64,
+    root_part: Option<i64>,
     progress: Option<Bound<'py, PyAny>>,
     cancel: Option<PyRef<'py, PyCancelToken>>,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
@@ -537,6 +680,7 @@ fn analyze<'py>(
                 CoreError::invalid("progress", "a non-callable object", "a callable(fraction, stage) or None").into()
             );
         }
+        let root_part = root_part_from(root_part)?;
         let mesh = mesh_from(vertices, triangles)?;
         let monitor = PyMonitor::new(progress, cancel);
         let result = py.detach(|| crate::analysis::analyze(&mesh, &params, &monitor));
@@ -554,13 +698,13 @@ fn analyze<'py>(
         info.push(("rays_missed", a.rays.1 as f64));
         info.push(("welded_vertices", a.welded_vertices as f64));
         info.extend(a.denoise.entries());
-        build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info)
+        build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info, root_part)
     })
 }
 
 /// Junctions from per-vertex fields already computed (no rays are cast).
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, shape_radius, descriptor, *, threshold_quantile=0.5, junction_count=None, method="junctura", denoise=true))]
+#[pyo3(signature = (vertices, triangles, shape_radius, descriptor, *, threshold_quantile=0.5, junction_count=None, method="junctura", denoise=true, root_part=None))]
 #[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
 fn extract_junctions<'py>(
     py: Python<'py>,
@@ -572,8 +716,10 @@ fn extract_junctions<'py>(
     junction_count: Option<i64>,
     method: &str,
     denoise: bool,
+    root_part: Option<i64>,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
     guarded(|| {
+        let root_part = root_part_from(root_part)?;
         let params = extract_params(threshold_quantile, junction_count, method)?;
         let mesh = mesh_from(vertices, triangles)?;
         let f = values_from(shape_radius, "shape_radius", mesh.vertex_count())?;
@@ -583,7 +729,7 @@ fn extract_junctions<'py>(
         let names: Vec<String> = timings.iter().map(|(k, _)| format!("seconds_{k}")).collect();
         let mut extra: Vec<(&str, f64)> = names.iter().map(String::as_str).zip(timings.iter().map(|t| t.1)).collect();
         extra.extend(info.entries());
-        build_analysis(py, &mesh, f, d, e, &extra)
+        build_analysis(py, &mesh, f, d, e, &extra, root_part)
     })
 }
 
@@ -625,6 +771,8 @@ fn junctura(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(extract_junctions, m)?)?;
     m.add_class::<PyAnalysis>()?;
     m.add_class::<PyJunction>()?;
+    m.add_class::<PyPart>()?;
+    m.add_class::<PySkeleton>()?;
     m.add_function(wrap_pyfunction!(force_panic, m)?)?;
     Ok(())
 }

@@ -247,3 +247,43 @@ fn holes_and_a_cut_off_limb_keep_the_junctions_of_the_closed_mesh() {
     let f1 = loop_agreement_f1(&loops(&b), &kept, f64::from(diag));
     assert!(f1 >= 0.9, "cut-off arm: F1 {f1} against the closed figure's junctions that are left");
 }
+
+/// A low-poly figure (a few hundred vertices, as game characters come) is analysed on a
+/// refined copy of its surface: its limbs are found, the junction vertices are its own, and
+/// re-extracting from the fields returned gives the same junctions.
+#[test]
+fn a_low_poly_figure_gets_its_limbs() {
+    let fig = Figure::humanoid(0.3, 0.0);
+    let (v, t) = fig.mesh(0.25);
+    let n = v.len();
+    assert!(n < 1_000, "{n} vertices: not low-poly");
+    let mesh = TriMesh::new(v, t).unwrap();
+    let params = AnalyzeParams::new();
+    let a = analyze(&mesh, &params, &Silent).unwrap();
+    let found = fig
+        .attachments()
+        .iter()
+        .filter(|at| a.extraction.junctions.iter().any(|j| j.center.distance(at.point) <= 2.0 * at.radius))
+        .count();
+    let d: Vec<f32> = fig
+        .attachments()
+        .iter()
+        .map(|at| {
+            a.extraction.junctions.iter().map(|j| j.center.distance(at.point) / at.radius).fold(f32::INFINITY, f32::min)
+        })
+        .collect();
+    println!(
+        "{n} vertices: {} junctions, {found} of 5 attachments within 2 limb radii: {d:.2?}",
+        a.extraction.junctions.len()
+    );
+    assert!(found >= 4, "{found} of 5 attachments found");
+    for j in &a.extraction.junctions {
+        assert!(!j.vertices.is_empty() && j.vertices.iter().all(|&i| (i as usize) < n));
+        assert!(j.weights.iter().any(|&w| w == 1.0));
+    }
+    assert_eq!(a.extraction.junction_per_vertex.len(), n);
+    let (e, _, _) =
+        junctura::analysis::extract(&mesh, &a.shape_radius, &a.descriptor, &params.extract, params.denoise, &Silent)
+            .unwrap();
+    assert_eq!(e, a.extraction);
+}

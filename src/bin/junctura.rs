@@ -4,8 +4,8 @@ use clap::{Parser, Subcommand};
 use junctura::analysis::{AnalyzeParams, Denoise, DescriptorKind, analyze as analyze_mesh};
 use junctura::descriptor::junction_descriptor;
 use junctura::eval::{
-    FIND_DISTANCE_REL, JunctionRigScore, LoopsFile, ModelLoops, ModelTruth, Psb, Rig, Table, human_agreement,
-    rigged_characters, score_loops_file,
+    FIND_DISTANCE_REL, JunctionRigScore, LoopsFile, ModelLoops, ModelTruth, Psb, Rig, SkeletonScore, Table,
+    human_agreement, rigged_characters, score_loops_file,
 };
 use junctura::junction::{ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
@@ -120,6 +120,21 @@ enum Command {
         /// Never smooth rough (noisy) meshes first (`method junctura` does by default).
         #[arg(long)]
         no_denoise: bool,
+        #[command(flatten)]
+        args: AnalysisArgs,
+    },
+    /// Rig one mesh (OFF, OBJ, PLY): junctions, parts, a skeleton and skin weights, written
+    /// in RigNet's text format (`joints NAME x y z`, `root NAME`, `hier PARENT CHILD`,
+    /// `skin VERTEX JOINT w ...`, a bone's weights under its head joint).
+    Rig {
+        /// The mesh file.
+        mesh: PathBuf,
+        /// The rig file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The part the skeleton's root is in (-1: the central part).
+        #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
+        root_part: i64,
         #[command(flatten)]
         args: AnalysisArgs,
     },
@@ -282,6 +297,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             )?;
         }
         Command::EvaluateRig { rigs, json, args } => evaluate_rig(&rigs, json, &args)?,
+        Command::Rig { mesh, out, root_part, args } => rig(&mesh, &out, root_part, &args)?,
         Command::Score { loops, psb, categories } => {
             let psb = Psb::open(&psb)?;
             let file = LoopsFile::read(&loops)?;
@@ -395,10 +411,50 @@ fn evaluate(
     Ok(())
 }
 
+/// `rig`: junctions, parts, skeleton and skin of one mesh, in RigNet's format.
+fn rig(path: &std::path::Path, out: &std::path::Path, root_part: i64, a: &AnalysisArgs) -> Result<(), JuncturaError> {
+    let root = match root_part {
+        -1 => None,
+        r if r >= 0 => Some(r as usize),
+        r => return Err(JuncturaError::invalid("root-part", r, "a part index >= 0, or -1 for the central part")),
+    };
+    let params = AnalyzeParams { sdf: a.sdf_params()?, k_neighbors: a.k_neighbors, ..AnalyzeParams::new() };
+    let (v, t) = read_mesh(path)?;
+    let mesh = TriMesh::new(v, t)?;
+    let t0 = Instant::now();
+    let result = analyze_mesh(&mesh, &params, &Silent)?;
+    let t_analyze = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let built = junctura::rig::build_rig(&mesh, &result.extraction, &result.shape_radius, root)?;
+    let t_rig = t0.elapsed().as_secs_f64();
+    let text = built.to_rignet().to_text();
+    let io = |e: std::io::Error| JuncturaError::Io { path: out.display().to_string(), reason: e.to_string() };
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    // Written beside the target, then renamed: an interrupted run leaves no half a file.
+    let tmp = out.with_extension("txt.partial");
+    std::fs::write(&tmp, text).map_err(io)?;
+    std::fs::rename(&tmp, out).map_err(io)?;
+    let sk = &built.skeleton;
+    println!(
+        "{}: {} junctions, {} parts (root part {}), {} joints, {} bones; analyze {t_analyze:.2} s, rig {t_rig:.2} s",
+        path.display(),
+        result.extraction.junctions.len(),
+        built.parts.len(),
+        sk.root_part,
+        sk.joints.len(),
+        sk.bones.len()
+    );
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
 /// `evaluate-rig`: junction centres against the attachment joints of artist rigs.
 fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisArgs) -> Result<(), JuncturaError> {
     let params = AnalyzeParams { sdf: a.sdf_params()?, k_neighbors: a.k_neighbors, ..AnalyzeParams::new() };
     let mut rows = Vec::new();
+    let mut skeleton_rows: Vec<(String, SkeletonScore, f64)> = Vec::new();
     let (mut found, mut attachments, mut near, mut centres) = (0, 0, 0, 0);
     println!(
         "{:<8} {:>6} {:>5} {:>9} {:>11} {:>11} {:>7}",
@@ -413,6 +469,13 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
         let seconds = t0.elapsed().as_secs_f64();
         let c: Vec<glam::Vec3> = result.extraction.junctions.iter().map(|j| j.center).collect();
         let s = JunctionRigScore::new(&rig, &c, mesh.bbox_diagonal());
+        let t1 = Instant::now();
+        let built = junctura::rig::build_rig(&mesh, &result.extraction, &result.shape_radius, None)?;
+        let rig_seconds = t1.elapsed().as_secs_f64();
+        let sk = &built.skeleton;
+        let parents: Vec<Option<usize>> = sk.parent.iter().map(|&p| usize::try_from(p).ok()).collect();
+        let k = SkeletonScore::new(&rig, &sk.joints, &parents, mesh.bbox_diagonal());
+        skeleton_rows.push((id.clone(), k.clone(), seconds + rig_seconds));
         println!(
             "{id:<8} {:>6} {:>5} {:>9} {:>7}/{:<3} {:>7}/{:<3} {seconds:>7.2}",
             mesh.vertex_count(),
@@ -433,6 +496,12 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
             "id": id, "vertices": mesh.vertex_count(), "junctions": s.centres, "seconds": seconds,
             "attachments": s.attachments, "attachments_found": s.attachments_found,
             "centres_near_joint": s.centres_near_joint, "attachment_distance": s.attachment_distance,
+            "skeleton": {
+                "cd_j2j": k.cd_j2j, "cd_j2b": k.cd_j2b, "cd_b2b": k.cd_b2b,
+                "joints": k.joints.0, "joints_found": k.joints.1,
+                "predicted_joints": k.predicted.0, "predicted_near_joint": k.predicted.1,
+                "attachments_found_by_joints": k.attachments.1, "rig_seconds": rig_seconds,
+            },
         }));
     }
     let pct = |a: usize, b: usize| if b == 0 { 100.0 } else { 100.0 * a as f64 / b as f64 };
@@ -441,6 +510,46 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
         pct(found, attachments),
         pct(near, centres),
         100.0 * FIND_DISTANCE_REL
+    );
+    println!();
+    println!(
+        "{:<8} {:>7} {:>7} {:>7} {:>13} {:>13} {:>13} {:>7}",
+        "skeleton", "CD-J2J", "CD-J2B", "CD-B2B", "joint recall", "precision", "attachments", "seconds"
+    );
+    let (mut jr, mut jn, mut pr, mut pn, mut ar, mut an) = (0, 0, 0, 0, 0, 0);
+    let (mut j2j, mut j2b, mut b2b) = (0.0, 0.0, 0.0);
+    for (id, k, secs) in &skeleton_rows {
+        println!(
+            "{id:<8} {:>6.2}% {:>6.2}% {:>6.2}% {:>9}/{:<3} {:>9}/{:<3} {:>9}/{:<3} {secs:>7.2}",
+            100.0 * k.cd_j2j,
+            100.0 * k.cd_j2b,
+            100.0 * k.cd_b2b,
+            k.joints.1,
+            k.joints.0,
+            k.predicted.1,
+            k.predicted.0,
+            k.attachments.1,
+            k.attachments.0
+        );
+        (jr, jn, pr, pn, ar, an) = (
+            jr + k.joints.1,
+            jn + k.joints.0,
+            pr + k.predicted.1,
+            pn + k.predicted.0,
+            ar + k.attachments.1,
+            an + k.attachments.0,
+        );
+        (j2j, j2b, b2b) = (j2j + k.cd_j2j, j2b + k.cd_j2b, b2b + k.cd_b2b);
+    }
+    let m = skeleton_rows.len().max(1) as f64;
+    println!(
+        "all: CD-J2J {:.2} %, CD-J2B {:.2} %, CD-B2B {:.2} % of the diagonal (mean over characters); joints found {jr}/{jn} ({:.1} %), predicted joints near an artist joint {pr}/{pn} ({:.1} %), attachment joints found by a joint {ar}/{an} ({:.1} %)",
+        100.0 * j2j / m,
+        100.0 * j2b / m,
+        100.0 * b2b / m,
+        pct(jr, jn),
+        pct(pr, pn),
+        pct(ar, an)
     );
     if let Some(path) = json_out {
         write_json(

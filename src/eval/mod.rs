@@ -63,7 +63,7 @@ mod human;
 mod loops_json;
 mod matching;
 mod psb;
-mod rig;
+pub mod rig;
 mod sampling;
 mod score;
 mod table;
@@ -79,7 +79,7 @@ pub use matching::{
     symmetric_mean_distance,
 };
 pub use psb::{Psb, PsbEntry, PsbModel, Segmentation, read_segmentation};
-pub use rig::{FIND_DISTANCE_REL, JunctionRigScore, MERGE_DISTANCE_REL, Rig, rigged_characters};
+pub use rig::{FIND_DISTANCE_REL, JunctionRigScore, MERGE_DISTANCE_REL, Rig, SkeletonScore, rigged_characters};
 pub use sampling::{SAMPLE_SPACING_REL, bbox_diagonal, resample_loop};
 pub use score::{ModelScore, SegmentationScore, score_segmentation};
 pub use table::{ALL_KEY, CategoryRow, Table};

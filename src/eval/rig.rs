@@ -322,6 +322,84 @@ impl JunctionRigScore {
     }
 }
 
+/// A predicted skeleton against one artist rig (merged at [`MERGE_DISTANCE_REL`]), as in
+/// RigNet's evaluation: Chamfer distances joint to joint (CD-J2J), joint to bone (CD-J2B)
+/// and bone to bone (CD-B2B), each the mean nearest distance averaged both ways, over the
+/// bounding-box diagonal; joint precision and recall within [`FIND_DISTANCE_REL`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkeletonScore {
+    /// CD-J2J over the diagonal.
+    pub cd_j2j: f64,
+    /// CD-J2B over the diagonal.
+    pub cd_j2b: f64,
+    /// CD-B2B over the diagonal.
+    pub cd_b2b: f64,
+    /// Artist joints (merged) and those with a predicted joint within reach.
+    pub joints: (usize, usize),
+    /// Predicted joints and those with an artist joint within reach.
+    pub predicted: (usize, usize),
+    /// Artist attachment joints and those with a predicted joint within reach.
+    pub attachments: (usize, usize),
+}
+
+/// Bones of a rig as segments (parent, child).
+fn segments(joints: &[Vec3], parent: &[Option<usize>]) -> Vec<(Vec3, Vec3)> {
+    parent.iter().enumerate().filter_map(|(c, p)| p.map(|p| (joints[p], joints[c]))).collect()
+}
+
+fn to_segment(p: Vec3, (a, b): (Vec3, Vec3)) -> f32 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    p.distance(a + ab * t)
+}
+
+/// Points every `step` along the segments (both ends included).
+fn sampled(segs: &[(Vec3, Vec3)], step: f32) -> Vec<Vec3> {
+    let mut out = Vec::new();
+    for &(a, b) in segs {
+        let k = ((a.distance(b) / step).ceil() as usize).clamp(1, 1000);
+        out.extend((0..=k).map(|i| a.lerp(b, i as f32 / k as f32)));
+    }
+    out
+}
+
+fn mean_nearest(from: &[Vec3], dist: impl Fn(Vec3) -> f32) -> f64 {
+    if from.is_empty() {
+        return f64::INFINITY;
+    }
+    from.iter().map(|&p| f64::from(dist(p))).sum::<f64>() / from.len() as f64
+}
+
+impl SkeletonScore {
+    /// Scores predicted `joints` with their `parent`s against `rig`, for a character whose
+    /// bounding-box diagonal is `diagonal`.
+    pub fn new(rig: &Rig, joints: &[Vec3], parent: &[Option<usize>], diagonal: f32) -> Self {
+        let merged = rig.merged(MERGE_DISTANCE_REL * diagonal);
+        let d = f64::from(diagonal);
+        let nearest = |p: Vec3, set: &[Vec3]| set.iter().map(|q| q.distance(p)).fold(f32::INFINITY, f32::min);
+        let near_seg =
+            |p: Vec3, set: &[(Vec3, Vec3)]| set.iter().map(|&s| to_segment(p, s)).fold(f32::INFINITY, f32::min);
+        let art = &merged.joints;
+        let cd_j2j = 0.5 * (mean_nearest(art, |p| nearest(p, joints)) + mean_nearest(joints, |p| nearest(p, art))) / d;
+        let (sa, sp) = (segments(art, &merged.parent), segments(joints, parent));
+        let cd_j2b = 0.5 * (mean_nearest(art, |p| near_seg(p, &sp)) + mean_nearest(joints, |p| near_seg(p, &sa))) / d;
+        let step = 0.005 * diagonal;
+        let (ba, bp) = (sampled(&sa, step), sampled(&sp, step));
+        let cd_b2b = 0.5 * (mean_nearest(&ba, |p| near_seg(p, &sp)) + mean_nearest(&bp, |p| near_seg(p, &sa))) / d;
+        let limit = FIND_DISTANCE_REL * diagonal;
+        let found = |set: &[Vec3], against: &[Vec3]| set.iter().filter(|&&p| nearest(p, against) <= limit).count();
+        let att: Vec<Vec3> = merged.attachment_joints().into_iter().map(|a| art[a]).collect();
+        SkeletonScore {
+            cd_j2j,
+            cd_j2b,
+            cd_b2b,
+            joints: (art.len(), found(art, joints)),
+            predicted: (joints.len(), found(joints, art)),
+            attachments: (att.len(), found(&att, joints)),
+        }
+    }
+}
+
 /// The characters of a folder laid out like `../shared/rigged`: every `<id>_ori.obj` that
 /// has an `<id>_ori_rig.txt` beside it, as (id, mesh path, rig path), by id.
 ///

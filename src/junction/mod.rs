@@ -177,6 +177,72 @@ impl Extraction {
     }
 }
 
+impl Extraction {
+    /// The junctions found on a refined copy of `base` ([`crate::mesh::refine`]) on `base`
+    /// itself: vertex lists and labels for its vertices only (the refined mesh's first ones;
+    /// the loops lie on the same surface). A junction left without vertices (a loop crossing
+    /// faces whose corners are all new) takes the vertices of `base` within its radius of the
+    /// loop, weighted by nearness, the nearest at 1.
+    pub fn to_base(self, refined: &crate::mesh::refine::Refined, base: &TriMesh) -> Extraction {
+        let n = refined.base_vertices;
+        let junctions: Vec<Junction> = self
+            .junctions
+            .into_iter()
+            .map(|j| {
+                let (mut vertices, mut weights): (Vec<u32>, Vec<f32>) = j
+                    .vertices
+                    .iter()
+                    .zip(&j.weights)
+                    .filter(|(v, _)| (**v as usize) < n)
+                    .map(|(v, w)| (*v, *w))
+                    .unzip();
+                let top = weights.iter().copied().fold(0.0f32, f32::max);
+                if top <= 0.0 {
+                    (vertices, weights) = near_loop(base, &j.loop_points, j.radius);
+                } else {
+                    // The vertices next to the loop may all be new ones: the nearest kept gets 1.
+                    for w in &mut weights {
+                        *w /= top;
+                    }
+                }
+                Junction { vertices, weights, ..j }
+            })
+            .collect();
+        let mut best = vec![(-1i32, 0.0f32); n];
+        for (id, j) in junctions.iter().enumerate() {
+            for (&v, &w) in j.vertices.iter().zip(&j.weights) {
+                let b = &mut best[v as usize];
+                if b.0 < 0 || w > b.1 {
+                    *b = (id as i32, w);
+                }
+            }
+        }
+        Extraction { junction_per_vertex: best.into_iter().map(|b| b.0).collect(), junctions, counters: self.counters }
+    }
+}
+
+/// The vertices of `mesh` within `radius` of a loop's points, weighted 1 − d / radius and
+/// scaled so that the nearest has 1 (the nearest alone when none is within reach).
+fn near_loop(mesh: &TriMesh, loop_points: &[[f32; 3]], radius: f32) -> (Vec<u32>, Vec<f32>) {
+    let d: Vec<f32> = (0..mesh.vertex_count())
+        .map(|i| {
+            let p = mesh.position(i);
+            loop_points.iter().map(|q| p.distance(Vec3::from(*q))).fold(f32::INFINITY, f32::min)
+        })
+        .collect();
+    let nearest = (0..d.len()).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
+    let (mut vertices, mut weights): (Vec<u32>, Vec<f32>) =
+        (0..d.len()).filter(|&i| d[i] < radius).map(|i| (i as u32, 1.0 - d[i] / radius)).unzip();
+    if vertices.is_empty() {
+        return (vec![nearest as u32], vec![1.0]);
+    }
+    let top = weights.iter().copied().fold(0.0f32, f32::max).max(f32::MIN_POSITIVE);
+    for w in &mut weights {
+        *w /= top;
+    }
+    (vertices.drain(..).collect(), weights)
+}
+
 /// Reference points r = p − f(p)·n ([JASD] §4.4.2 step 2): vertices pushed inward by their
 /// shape radius, near the medial axis.
 pub fn reference_points(mesh: &TriMesh, shape_radius: &[f32]) -> Vec<Vec3> {

@@ -48,7 +48,8 @@ impl<'a> Prepared<'a> {
     /// let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
     /// let v: Vec<[f32; 3]> = faces.iter().flat_map(|f| f.map(|i| c[i])).collect();
     /// let t: Vec<[u32; 3]> = (0..4).map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect();
-    /// let p = Prepared::new(&TriMesh::new(v, t).unwrap());
+    /// let soup = TriMesh::new(v, t).unwrap();
+    /// let p = Prepared::new(&soup);
     /// assert_eq!((p.mesh.vertex_count(), p.welded_vertices), (4, 8));
     /// assert_eq!(p.mesh.diagnostics().boundary_edges, 0);
     /// assert!((p.mesh.bbox_diagonal() - 1.0).abs() < 0.42);
