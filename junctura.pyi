@@ -126,6 +126,63 @@ class Junction:
     @property
     def score(self) -> float:
         """The descriptor value that ranked this junction."""
+    @property
+    def parts(self) -> npt.NDArray[np.int32]:
+        """(2,) the part on the body side of the loop and the part on the limb side
+        (indices into Analysis.parts; the same part twice when the loop does not separate
+        the surface, as around a handle)."""
+
+class Part:
+    """One part of the mesh cut along the handle loops."""
+
+    @property
+    def index(self) -> int:
+        """Position in Analysis.parts (parts are ordered by area, the largest first)."""
+    @property
+    def face_count(self) -> int:
+        """Faces in the part (Analysis.part_per_face == index)."""
+    @property
+    def area(self) -> float:
+        """Surface area of those faces."""
+    @property
+    def center(self) -> npt.NDArray[np.float32]:
+        """(3,) centre near the part's medial axis: the area-weighted mean of its vertices
+        pushed inward by their shape radius."""
+    @property
+    def junctions(self) -> npt.NDArray[np.int32]:
+        """The junctions on the part's border, ascending."""
+
+class Skeleton:
+    """Joints at the junctions, inner joints where a part's axis bends (elbows, knees),
+    a tip at the end of every leaf part, the root at the central part; one bone per joint
+    with children."""
+
+    @property
+    def joints(self) -> npt.NDArray[np.float32]:
+        """(J, 3) joint positions, in the mesh's frame; joint 0 is the root."""
+    @property
+    def parents(self) -> npt.NDArray[np.int32]:
+        """(J,) parent joint, -1 for the root."""
+    @property
+    def names(self) -> list[str]:
+        """J unique names: "root", "joint_07" (at junction 7), "joint_07_bend1",
+        "joint_07_tip", "contact_03" (where part 3, linked to the rest by no junction,
+        touches it), "root_tip" (a mesh with no junction)."""
+    @property
+    def part_of_joint(self) -> npt.NDArray[np.int32]:
+        """(J,) the part each joint leads into."""
+    @property
+    def bones(self) -> npt.NDArray[np.int32]:
+        """(B, 2) head and tail joint of every bone; a bone turns about its head."""
+    @property
+    def bone_names(self) -> list[str]:
+        """B names: the head joint's."""
+    @property
+    def bone_parents(self) -> npt.NDArray[np.int32]:
+        """(B,) parent bone, -1 for the root bone."""
+    @property
+    def root_part(self) -> int:
+        """The part the root joint is in."""
 
 class Analysis:
     """Per-vertex fields and the junctions found from them."""
@@ -155,7 +212,28 @@ class Analysis:
         "small_pieces" (under 1 % of the area: eyes, teeth, buttons), "shells" (open and
         enclosing no volume: planes, hair cards) and "convex_pieces" (spheres, boxes) the
         ones skipped; "boundary_loops" counts holes and open ends; "reoriented_faces" the
-        faces turned to agree with their neighbours."""
+        faces turned to agree with their neighbours. The rig's counters: "joined_pieces"
+        (loose pieces no junction names, joined to the part nearest them), "merged_fragments",
+        "contact_joints" (pieces attached where they touch the rest), "cycle_junctions"
+        (junctions left out of the skeleton because they close a cycle of parts)."""
+    @property
+    def part_per_face(self) -> npt.NDArray[np.int32]:
+        """(M,) part per triangle: the mesh cut along the handle loops (every face in one
+        part; a mesh split along seams is cut as one surface)."""
+    @property
+    def parts(self) -> list[Part]:
+        """The parts, the largest first."""
+    @property
+    def skeleton(self) -> Skeleton:
+        """The skeleton on the part graph."""
+    @property
+    def skin_bones(self) -> npt.NDArray[np.int32]:
+        """(N, 4) bone indices per vertex (Skeleton.bones), strongest first, -1 unused."""
+    @property
+    def skin_weights(self) -> npt.NDArray[np.float32]:
+        """(N, 4) their weights, summing to 1: rigid inside a part, blended across each
+        junction's band (half and half on its loop) and around inner joints; loose pieces
+        bound rigidly."""
 
 def analyze(
     vertices: npt.ArrayLike,
@@ -171,6 +249,7 @@ def analyze(
     method: Literal["junctura", "paper"] = "junctura",
     denoise: bool = True,
     ray_seed: int = 0,
+    root_part: int | None = None,
     progress: Callable[[float, str], object] | None = None,
     cancel: CancelToken | None = None,
 ) -> Analysis:
@@ -194,6 +273,9 @@ def analyze(
             radius is to that amplitude. False never smooths.
         ray_seed: as in shape_radius; scoring over several seeds shows how much of a result
             is ray noise (`junctura evaluate --ray-seed N`).
+        root_part: the part (an index into Analysis.parts) the skeleton's root is in;
+            None or -1 for the central part (the one whose removal leaves the most
+            balanced pieces).
         progress: called as progress(fraction, stage) from the calling thread while it runs.
         cancel: a CancelToken; cancel() from another thread stops the run with JuncturaError.
     Raises:
@@ -211,6 +293,7 @@ def extract_junctions(
     junction_count: int | None = None,
     method: Literal["junctura", "paper"] = "junctura",
     denoise: bool = True,
+    root_part: int | None = None,
 ) -> Analysis:
     """Junctions from per-vertex fields already computed (no rays are cast): on analyze's
     shape_radius and descriptor it reproduces analyze's junctions (given the same method

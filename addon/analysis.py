@@ -80,6 +80,24 @@ class Loop:
 
 
 @dataclass
+class RigOutputs:
+    """The skeleton and skin weights of a result, per original vertex."""
+
+    joints: np.ndarray
+    parents: np.ndarray
+    names: list
+    bones: np.ndarray
+    bone_names: list
+    bone_parents: np.ndarray
+    root_part: int
+    part_count: int
+    part_of_joint: np.ndarray
+    part_centres: np.ndarray
+    skin_bones: np.ndarray
+    skin_weights: np.ndarray
+
+
+@dataclass
 class Outputs:
     """What gets written into the object, per original vertex and per junction.
 
@@ -95,10 +113,12 @@ class Outputs:
     loops: list = field(default_factory=list)
     diagnostics: dict = field(default_factory=dict)
     left_out: int = 0
+    rig: RigOutputs | None = None
 
 
-def run_analysis(arrays, params, progress=None, cancel=None):
-    """Analyse `arrays` (a `mesh_io.MeshArrays`) with `params`: returns `Outputs`.
+def run_analysis(arrays, params, progress=None, cancel=None, root_part=None):
+    """Analyse `arrays` (a `mesh_io.MeshArrays`) with `params`: returns `Outputs`;
+    the skeleton's root in `root_part` (None: the central part).
 
     Raises ValueError (`junctura.JuncturaError` included) on bad input, a failed
     analysis or a cancelled run.
@@ -110,22 +130,26 @@ def run_analysis(arrays, params, progress=None, cancel=None):
         extra["progress"] = progress
     if cancel is not None:
         extra["cancel"] = cancel
+    if root_part is not None:
+        extra["root_part"] = int(root_part)
     result = jc.analyze(
         arrays.vertices, arrays.triangles, **analyze_kwargs(params), **extra
     )
     return outputs_from_result(result, arrays)
 
 
-def run_extraction(arrays, shape_radius, descriptor, params):
+def run_extraction(arrays, shape_radius, descriptor, params, root_part=None):
     """Re-extract junctions from cached per-vertex fields (no rays cast): `Outputs`."""
     jc = core()
     _check_faces(arrays)
+    extra = {} if root_part is None else {"root_part": int(root_part)}
     result = jc.extract_junctions(
         arrays.vertices,
         arrays.triangles,
         np.ascontiguousarray(shape_radius, dtype=np.float32),
         np.ascontiguousarray(descriptor, dtype=np.float32),
         **extract_kwargs(params),
+        **extra,
     )
     return outputs_from_result(result, arrays)
 
@@ -180,7 +204,27 @@ def outputs_from_result(result, arrays):
                 vertex_count=int(sizes[int(j.index)]),
             )
         )
+    rig = None
+    sk = getattr(result, "skeleton", None)
+    if sk is not None:
+        rig = RigOutputs(
+            joints=np.asarray(sk.joints, dtype=np.float32).reshape(-1, 3),
+            parents=np.asarray(sk.parents, dtype=np.int32),
+            names=list(sk.names),
+            bones=np.asarray(sk.bones, dtype=np.int32).reshape(-1, 2),
+            bone_names=list(sk.bone_names),
+            bone_parents=np.asarray(sk.bone_parents, dtype=np.int32),
+            root_part=int(sk.root_part),
+            part_count=len(result.parts),
+            part_of_joint=np.asarray(sk.part_of_joint, dtype=np.int32),
+            part_centres=np.array(
+                [np.asarray(p.center, dtype=np.float32) for p in result.parts]
+            ).reshape(-1, 3),
+            skin_bones=per_original(result.skin_bones).astype(np.int32),
+            skin_weights=per_original(result.skin_weights).astype(np.float32),
+        )
     return Outputs(
+        rig=rig,
         shape_radius=per_original(result.shape_radius).astype(np.float32),
         descriptor=per_original(result.descriptor).astype(np.float32),
         junction_per_vertex=junction_per_vertex,

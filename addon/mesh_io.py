@@ -312,6 +312,17 @@ def write_vertex_groups(ob, weights_per_group):
     return names
 
 
+def write_weights_group(ob, name, w):
+    """Replace the vertex group `name` of `ob` with the dense weights `w` ((N,) float;
+    vertices with weight 0 are not added), as `write_vertex_groups` writes them."""
+    w = np.ascontiguousarray(w, dtype=np.float32).ravel()
+    _check_length(ob.data, name, len(w))
+    if name in ob.vertex_groups:
+        ob.vertex_groups.remove(ob.vertex_groups[name])
+    if not _vertex_group_by_attribute(ob, name, w):
+        _vertex_group_quantised(ob, name, w)
+
+
 def _vertex_group_by_attribute(ob, name, w):
     me = ob.data
     remove_attribute(me, name)

@@ -1,4 +1,4 @@
-"""Operators: analyse, re-extract, clear, select a junction.
+"""Operators: analyse, re-extract, clear, select a junction, build a rig.
 
 Each operator works on the active mesh object, from any mode (it leaves edit or paint
 mode for the duration and returns to it). The order is that of rigify's Generate:
@@ -18,9 +18,9 @@ progress in the status bar; Esc cancels.
 from contextlib import contextmanager
 
 import bpy
-from bpy.props import BoolProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, IntProperty
 
-from . import analysis, mesh_io
+from . import analysis, mesh_io, metarig, rig
 from .colormap import coolwarm_linear, normalize
 from .properties import AnalysisProperties, parameters, preferences
 
@@ -125,9 +125,20 @@ def object_mode(ob):
 
 
 def read_for(context, ob, use_modifiers):
-    """The geometry to analyse (OBJECT mode): evaluated if `use_modifiers`."""
-    depsgraph = context.evaluated_depsgraph_get() if use_modifiers else None
-    return mesh_io.read_mesh(ob, depsgraph)
+    """The geometry to analyse (OBJECT mode): evaluated if `use_modifiers`, without the
+    deformation of a junctura rig the object is bound to (its rest shape is analysed,
+    whatever the pose)."""
+    if not use_modifiers:
+        return mesh_io.read_mesh(ob, None)
+    mods = [m for m in ob.modifiers if m.name == rig.MODIFIER and m.type == "ARMATURE"]
+    shown = [m.show_viewport for m in mods]
+    try:
+        for m in mods:
+            m.show_viewport = False
+        return mesh_io.read_mesh(ob, context.evaluated_depsgraph_get())
+    finally:
+        for m, was in zip(mods, shown, strict=True):
+            m.show_viewport = was
 
 
 def _bevel_depth(context, arrays):
@@ -349,9 +360,10 @@ def _active(context, ob):
             layer.objects.active = previous
 
 
-def extract(context, ob, params):
+def extract(context, ob, params, root_part=None):
     """Re-extract junctions of `ob` from its cached fields with the extraction
-    parameters in `params` (OBJECT mode). Returns the `Outputs` written."""
+    parameters in `params` (OBJECT mode), the rig's root in `root_part`. Returns the
+    `Outputs` written."""
     record = ob.get(mesh_io.RUN)
     me = ob.data
     radius = mesh_io.read_point_attribute(me, mesh_io.SHAPE_RADIUS)
@@ -382,7 +394,9 @@ def extract(context, ob, params):
             f"{describe_shape(arrays.shape) or 'no shape key'}): run Analyze again"
         )
     run_params.update({k: params[k] for k in analysis.EXTRACTION_KEYS})
-    outputs = analysis.run_extraction(arrays, radius, descriptor, run_params)
+    outputs = analysis.run_extraction(
+        arrays, radius, descriptor, run_params, root_part=root_part
+    )
     write_outputs(context, ob, arrays, outputs, run_params, fields=False)
     return outputs
 
@@ -432,6 +446,126 @@ def live_reextract(context, settings):
         print(f"junctura: {e}")
 
 
+def rig_outputs(context, ob, root_part):
+    """The junctions and rig of `ob` (OBJECT mode), written as an analysis writes them:
+    re-extracted from its cached analysis with that run's own parameters when it has a
+    usable one (no rays cast), else from a new analysis with the scene's parameters."""
+    record = ob.get(mesh_io.RUN)
+    if record is not None and "parameters" in record:
+        run_params = dict(record["parameters"].to_dict())
+        try:
+            return extract(
+                context,
+                ob,
+                {k: run_params[k] for k in analysis.EXTRACTION_KEYS},
+                root_part,
+            )
+        except OperatorError:
+            pass  # no usable cache: analyse again
+    params = parameters(context.scene.junctura)
+    arrays = read_for(context, ob, params["use_modifiers"])
+    outputs = analysis.run_analysis(arrays, params, root_part=root_part)
+    write_outputs(context, ob, arrays, outputs, params)
+    return outputs
+
+
+class OBJECT_OT_junctura_build_rig(bpy.types.Operator):
+    """Build an armature from the junctions of the active mesh (bones at the junctions, elbows and tips) and bind the mesh to it"""
+
+    bl_idname = "object.junctura_build_rig"
+    bl_label = "Build Rig"
+    bl_options = {"REGISTER", "UNDO"}  # noqa: RUF012 - Blender requires a set here
+
+    root_part: IntProperty(
+        name="Root Part",
+        description="The part the root bone is in; -1 for the central part",
+        default=-1,
+        min=-1,
+    )
+    bind: BoolProperty(
+        name="Bind",
+        description="Add an Armature modifier and one vertex group per bone",
+        default=True,
+    )
+
+    def execute(self, context):
+        """Analyse (or re-extract) with the rig, then write the armature."""
+        try:
+            ob = active_mesh(context)
+            problem = rig.rig_problem(context, ob)
+            if problem is not None:
+                raise OperatorError(problem)
+            root = None if self.root_part < 0 else int(self.root_part)
+            with object_mode(ob):
+                outputs = rig_outputs(context, ob, root)
+                if outputs.rig is None or not outputs.rig.bone_names:
+                    raise OperatorError(f'no bone could be placed on "{ob.name}"')
+                arm_ob = rig.write_rig(context, ob, outputs.rig, bind=self.bind)
+        except (OperatorError, ValueError) as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        r = outputs.rig
+        text = (
+            f'built "{arm_ob.name}": {plural(len(r.bone_names), "bone")} on '
+            f'{plural(r.part_count, "part")} (root in part {r.root_part})'
+        )
+        if self.bind:
+            text += f', "{ob.name}" bound to it'
+        self.report({"INFO"}, text)
+        return {"FINISHED"}
+
+
+class OBJECT_OT_junctura_fit_metarig(bpy.types.Operator):
+    """Add Rigify's metarig with its bones moved onto the junctions' joints of the active mesh, ready for Rigify's Generate"""
+
+    bl_idname = "object.junctura_fit_metarig"
+    bl_label = "Fit Rigify Metarig"
+    bl_options = {"REGISTER", "UNDO"}  # noqa: RUF012 - Blender requires a set here
+
+    kind: EnumProperty(
+        name="Kind",
+        description="Which of Rigify's metarigs",
+        items=[
+            ("HUMAN", "Human", "Rigify's basic human: spine, neck, head, arms, legs"),
+            (
+                "QUADRUPED",
+                "Quadruped",
+                "Rigify's basic quadruped: spine, tail, neck, head, four legs",
+            ),
+        ],
+        default="HUMAN",
+    )
+
+    def execute(self, context):
+        """Analyse (or re-extract), then add and fit the metarig."""
+        try:
+            ob = active_mesh(context)
+            problem = rig.rig_problem(context, ob)
+            if problem is not None:
+                raise OperatorError(problem)
+            with object_mode(ob):
+                outputs = rig_outputs(context, ob, None)
+                if outputs.rig is None or len(outputs.rig.joints) < 2:
+                    raise OperatorError(f'no joint could be placed on "{ob.name}"')
+                meta, placed, missing = metarig.fit_metarig(
+                    context, ob, outputs.rig, self.kind, mesh_io.read_positions(ob.data)
+                )
+        except (OperatorError, ValueError) as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        text = (
+            f'fitted Rigify\'s {self.kind.lower()} metarig "{meta.name}": '
+            f'{plural(len(placed), "bone")} on the joints'
+        )
+        if missing:
+            text += (
+                f"; not found: {listing(missing)} (their bones are where Rigify put "
+                "them, scaled to the character)"
+            )
+        self.report({"WARNING"} if missing else {"INFO"}, text)
+        return {"FINISHED"}
+
+
 class MESH_OT_junctura_clear(bpy.types.Operator):
     """Remove everything Junctura wrote on the active mesh object, and nothing else"""
 
@@ -444,13 +578,14 @@ class MESH_OT_junctura_clear(bpy.types.Operator):
         try:
             ob = active_mesh(context)
             with object_mode(ob):
+                rig_names = rig.remove_rig(ob) + metarig.remove_metarigs(ob)
                 found = mesh_io.clear(ob)
         except OperatorError as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         n = len(found.attributes) + len(found.vertex_groups) + len(found.loop_objects)
-        n += int(found.has_run)
-        if found.is_empty():
+        n += int(found.has_run) + len(rig_names)
+        if found.is_empty() and not rig_names:
             self.report({"INFO"}, f'"{ob.name}" has no Junctura outputs to remove')
         else:
             self.report(
@@ -512,4 +647,6 @@ CLASSES = (
     MESH_OT_junctura_extract,
     MESH_OT_junctura_clear,
     MESH_OT_junctura_select_junction,
+    OBJECT_OT_junctura_build_rig,
+    OBJECT_OT_junctura_fit_metarig,
 )

@@ -2,7 +2,8 @@
 
 It shows the scene's parameters (`Scene.junctura`), Analyze and Clear buttons, and
 after a run the list of junctions (id, radius, vertex count) read from the object's
-`junctura_run` record; clicking a junction selects its vertices and frames them.
+`junctura_run` record; clicking a junction selects its vertices and frames them. Below,
+the rig's root-part picker, Build Rig and Fit Rigify Metarig.
 """
 
 import bpy
@@ -64,6 +65,7 @@ class VIEW3D_PT_junctura(bpy.types.Panel):
         record = ob.get(mesh_io.RUN)
         if record is None:
             layout.label(text="Not analysed yet", icon="INFO")
+            self.draw_rig(layout, settings)
             return
         if not settings.live_update or ob.mode != "OBJECT":
             op = layout.operator(
@@ -72,6 +74,27 @@ class VIEW3D_PT_junctura(bpy.types.Panel):
             for key in ("threshold_quantile", "junction_count", "method"):
                 setattr(op, key, getattr(settings, key))
         self.draw_junctions(layout, record)
+        self.draw_rig(layout, settings)
+
+    @staticmethod
+    def draw_rig(layout, settings):
+        """The rig's options and Build Rig."""
+        col = layout.column(align=True)
+        col.label(text="Rig")
+        col.prop(settings, "root_part")
+        col.prop(settings, "bind")
+        op = layout.operator(
+            "object.junctura_build_rig", text="Build Rig", icon="ARMATURE_DATA"
+        )
+        op.root_part = settings.root_part
+        op.bind = settings.bind
+        row = layout.row(align=True)
+        op = row.operator(
+            "object.junctura_fit_metarig", text="Fit Rigify Metarig", icon="OUTLINER_OB_ARMATURE"
+        )
+        op.kind = "HUMAN"
+        op = row.operator("object.junctura_fit_metarig", text="Quadruped")
+        op.kind = "QUADRUPED"
 
     @staticmethod
     def draw_junctions(layout, record):

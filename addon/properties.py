@@ -155,6 +155,24 @@ class JuncturaSettings(bpy.types.PropertyGroup):
             ),
             default=True,
         ),
+        "root_part": IntProperty(
+            name="Root Part",
+            description=(
+                "The part the rig's root bone is in (an index into the parts, the "
+                "largest first); -1 for the central part, whose removal leaves the most "
+                "balanced pieces"
+            ),
+            default=-1,
+            min=-1,
+        ),
+        "bind": BoolProperty(
+            name="Bind",
+            description=(
+                "Bind the mesh to the rig: an Armature modifier and one vertex group "
+                "per bone with junctura's skin weights"
+            ),
+            default=True,
+        ),
     }
 
 

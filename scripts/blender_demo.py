@@ -1,12 +1,15 @@
-"""The Blender demo: analyse a built-in articulated figure, save the .blend, render it.
+"""The Blender demo: analyse and rig a built-in humanoid, pose it, save the .blend, render it.
 
     python scripts/blender_demo.py [--zip dist/junctura-0.1.0-linux_x64.zip] [--out demo]
 
-Installs the extension zip into a throw-away user folder, builds a body with four
-legs and a head from numpy (no external files), runs `bpy.ops.mesh.junctura_analyze()`, saves `<out>/junctura_demo.blend`,
-renders `<out>/junctura_demo.png` (Cycles on the CPU, Standard view transform, the
-mesh coloured by `junctura_color`, the handle loops in green), and prints both paths
-and a summary of the junctions found.
+Installs the extension zip into a throw-away user folder, builds a humanoid from numpy
+(a body, a head on a neck, arms bent at the elbows, legs bent at the knees; no external
+files), runs `bpy.ops.mesh.junctura_analyze()` and `bpy.ops.object.junctura_build_rig()`,
+poses the rig (the right arm raised, the left knee bent further), saves
+`<out>/junctura_demo.blend`, renders `<out>/junctura_demo.png` (Cycles on the CPU,
+Standard view transform, the posed mesh coloured by `junctura_color`, the handle loops
+in green, the bones as yellow sticks) and prints both paths and a summary of the
+junctions and the skeleton.
 """
 
 import argparse
@@ -99,6 +102,57 @@ def stage(bpy, ob, size, samples):
     scene.render.image_settings.compression = 90
 
 
+def pose(bpy, arm, fig):
+    """Raise the bone nearest the right shoulder by 70 degrees and bend the one nearest
+    the left knee by 40: returns the bones posed."""
+    from mathutils import Quaternion, Vector
+
+    m = arm.matrix_world
+
+    def nearest(p):
+        p = Vector(p)
+        return min(arm.pose.bones, key=lambda b: ((m @ b.head) - (m @ p)).length)
+
+    shoulder = nearest(fig.attachments[0])
+    knee = nearest(fig.limb_bends[3])
+    for pb, axis, angle in ((shoulder, (0, 0, 1), 70.0), (knee, (1, 0, 0), 40.0)):
+        pb.rotation_mode = "QUATERNION"
+        pb.rotation_quaternion = Quaternion(Vector(axis), np.radians(angle))
+    return [shoulder.name, knee.name]
+
+
+def bone_sticks(bpy, arm, material):
+    """A mesh of thin square pyramids, one per posed bone (armatures do not render)."""
+    from mathutils import Vector
+
+    verts, faces = [], []
+    m = arm.matrix_world
+    for pb in arm.pose.bones:
+        head, tail = m @ pb.head, m @ pb.tail
+        axis = tail - head
+        length = axis.length
+        if length <= 0:
+            continue
+        d = axis.normalized()
+        u = d.orthogonal().normalized()
+        w = d.cross(u)
+        r = 0.08 * length
+        base = head + d * (0.15 * length)
+        k = len(verts)
+        verts += [head, base + u * r, base + w * r, base - u * r, base - w * r, tail]
+        for a in range(4):
+            b = (a + 1) % 4
+            faces.append((k, k + 1 + b, k + 1 + a))
+            faces.append((k + 5, k + 1 + a, k + 1 + b))
+    me = bpy.data.meshes.new("junctura_bone_sticks")
+    me.from_pydata([tuple(Vector(p)) for p in verts], [], faces)
+    me.materials.append(material)
+    ob = bpy.data.objects.new("junctura_bone_sticks", me)
+    ob.show_in_front = True
+    bpy.context.scene.collection.objects.link(ob)
+    return ob
+
+
 def main():
     """Build, analyse, save, render, summarise."""
     args = parse_args()
@@ -109,7 +163,7 @@ def main():
     bpy.ops.wm.read_homefile(use_empty=True)
     bpy.context.preferences.filepaths.save_version = 0  # no .blend1 backups
 
-    fig = junctura_figure.four_limbed(head=True)
+    fig = junctura_figure.humanoid()
     v, q = junctura_figure.figure_mesh(fig, spacing=args.spacing)
     ob = blender_session.add_mesh_object(bpy, "Figure", v, q)
     ob.rotation_euler = (0.0, 0.0, 0.35)
@@ -134,6 +188,15 @@ def main():
         c.data.materials.append(green)
         c.data.bevel_depth *= 2.5
     bpy.context.view_layer.update()  # matrix_world after the rotation
+    t5 = time.perf_counter()
+    result = bpy.ops.object.junctura_build_rig()
+    t6 = time.perf_counter()
+    if result != {"FINISHED"}:
+        raise SystemExit(f"the rig was not built: {result}")
+    arm = bpy.data.objects["Figure.junctura_rig"]
+    posed = pose(bpy, arm, fig)
+    bpy.context.view_layer.update()
+    sticks = bone_sticks(bpy, arm, flat_material(bpy, "junctura_bone", (0.95, 0.8, 0.1)))
     stage(bpy, ob, args.size, args.samples)
 
     out = args.out.resolve()
@@ -159,6 +222,11 @@ def main():
             f"  {k:02d}  ({centre[0]:+.3f}, {centre[1]:+.3f}, {centre[2]:+.3f})"
             f"   {c['junctura_radius']:.3f}   {c['junctura_vertex_count']}"
         )
+    bones = arm.data.bones
+    print(
+        f"rig: {len(bones)} bones, root {next(b.name for b in bones if b.parent is None)}"
+        f" ({t6 - t5:.2f} s); posed {', '.join(posed)}; {len(sticks.data.polygons)} stick faces"
+    )
     print(f"saved {blend}")
     print(f"rendered {png} ({t4 - t3:.1f} s); total {t4 - t0:.1f} s")
 

@@ -26,11 +26,25 @@ class Figure:
     limb_starts: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     limb_ends: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     blend: float = 0.12
+    # Optional middle joint of each limb (an elbow, a knee): the limb is two capsules,
+    # start to bend to end. NaN rows (or None) for straight limbs.
+    limb_bends: np.ndarray | None = None
+
+    def _segments(self):
+        """Every limb's capsule axes: a list of (start, end) per limb."""
+        out = []
+        for k, (a, b) in enumerate(zip(self.limb_starts, self.limb_ends, strict=True)):
+            m = None if self.limb_bends is None else self.limb_bends[k]
+            if m is None or np.isnan(m).any():
+                out.append([(a, b)])
+            else:
+                out.append([(a, m), (m, b)])
+        return out
 
     @property
     def axes(self):
-        """Unit direction of each limb's axis, from the body outwards: (L, 3)."""
-        d = self.limb_ends - self.limb_starts
+        """Unit direction of each limb's axis where it leaves the body: (L, 3)."""
+        d = np.array([segs[0][1] - segs[0][0] for segs in self._segments()]).reshape(-1, 3)
         return d / np.linalg.norm(d, axis=1, keepdims=True)
 
     @property
@@ -44,15 +58,17 @@ class Figure:
     def distance_to_axis(self, p):
         """Distance of points (N, 3) to each limb's axis segment: (N, L)."""
         out = []
-        for a, b in zip(self.limb_starts, self.limb_ends, strict=True):
-            out.append(_capsule(np.asarray(p, dtype=np.float64), a, b, 0.0))
+        for segs in self._segments():
+            q = np.asarray(p, dtype=np.float64)
+            out.append(np.min([_capsule(q, a, b, 0.0) for a, b in segs], axis=0))
         return np.stack(out, axis=1)
 
     def sdf(self, p):
         """Signed distance (approximate near the blends) at points (N, 3): (N,)."""
         d = np.linalg.norm(p, axis=1) - self.body_radius
-        for a, b in zip(self.limb_starts, self.limb_ends, strict=True):
-            d = _smooth_min(d, _capsule(p, a, b, self.limb_radius), self.blend)
+        for segs in self._segments():
+            limb = np.min([_capsule(p, a, b, self.limb_radius) for a, b in segs], axis=0)
+            d = _smooth_min(d, limb, self.blend)
         return d
 
 
@@ -68,6 +84,34 @@ def four_limbed(tilt=0.35, head=False):
         starts = np.vstack([starts, [0.0, 0.0, 0.5]])
         ends = np.vstack([ends, [0.0, 0.0, 1.9]])
     return Figure(limb_starts=starts, limb_ends=ends)
+
+
+def humanoid(elbow=0.6, knee=0.5):
+    """A body with a head on a neck, two arms bent at the elbow by `elbow` radians
+    (forearms forward) and two legs bent at the knee by `knee` (shins back)."""
+    ce, se, ck, sk = np.cos(elbow), np.sin(elbow), np.cos(knee), np.sin(knee)
+    starts = np.array(
+        [[0.5, 0, 0.3], [-0.5, 0, 0.3], [0.455, 0, -0.5], [-0.455, 0, -0.5], [0, 0, 0.5]]
+    )
+    bends = np.array(
+        [[1.75, 0, 0.2], [-1.75, 0, 0.2], [0.615, 0, -1.75], [-0.615, 0, -1.75], [np.nan] * 3]
+    )
+    ends = np.array(
+        [
+            bends[0] + 1.15 * np.array([ce, -se, 0.0]),
+            bends[1] + 1.15 * np.array([-ce, -se, 0.0]),
+            bends[2] + 1.2 * np.array([0.0, sk, -ck]),
+            bends[3] + 1.2 * np.array([0.0, sk, -ck]),
+            [0.0, 0.0, 1.85],
+        ]
+    )
+    return Figure(
+        limb_radius=0.3,
+        limb_starts=starts,
+        limb_ends=ends,
+        limb_bends=bends,
+        blend=0.1,
+    )
 
 
 def _capsule(p, a, b, r):
@@ -89,13 +133,16 @@ def figure_mesh(figure=None, spacing=0.08):
     (about 5k vertices at 0.08 and 100k at 0.018 for `four_limbed()`).
     """
     fig = figure if figure is not None else four_limbed()
+    pts = fig.limb_ends
+    if fig.limb_bends is not None:
+        pts = np.vstack([pts, fig.limb_bends[~np.isnan(fig.limb_bends).any(axis=1)]])
     lo = (
-        np.minimum(fig.limb_ends.min(axis=0), -fig.body_radius)
+        np.minimum(pts.min(axis=0), -fig.body_radius)
         - fig.limb_radius
         - 2 * spacing
     )
     hi = (
-        np.maximum(fig.limb_ends.max(axis=0), fig.body_radius)
+        np.maximum(pts.max(axis=0), fig.body_radius)
         + fig.limb_radius
         + 2 * spacing
     )

@@ -279,7 +279,7 @@ fn a_low_poly_figure_gets_its_limbs() {
     assert!(found >= 4, "{found} of 5 attachments found");
     for j in &a.extraction.junctions {
         assert!(!j.vertices.is_empty() && j.vertices.iter().all(|&i| (i as usize) < n));
-        assert!(j.weights.iter().any(|&w| w == 1.0));
+        assert!(j.weights.contains(&1.0));
     }
     assert_eq!(a.extraction.junction_per_vertex.len(), n);
     let (e, _, _) =

@@ -294,8 +294,8 @@ fn a_triangle_soup_gets_the_rig_of_the_welded_mesh() {
     let mut first_copy: Vec<Option<usize>> = vec![None; v.len()];
     let mut agree = 0;
     for (f, tri) in t.iter().enumerate() {
-        for k in 0..3 {
-            let (c, w) = (3 * f + k, tri[k] as usize);
+        for (k, &corner) in tri.iter().enumerate() {
+            let (c, w) = (3 * f + k, corner as usize);
             match first_copy[w] {
                 None => first_copy[w] = Some(c),
                 Some(o) => {

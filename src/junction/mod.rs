@@ -231,7 +231,7 @@ fn near_loop(mesh: &TriMesh, loop_points: &[[f32; 3]], radius: f32) -> (Vec<u32>
         })
         .collect();
     let nearest = (0..d.len()).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
-    let (mut vertices, mut weights): (Vec<u32>, Vec<f32>) =
+    let (vertices, mut weights): (Vec<u32>, Vec<f32>) =
         (0..d.len()).filter(|&i| d[i] < radius).map(|i| (i as u32, 1.0 - d[i] / radius)).unzip();
     if vertices.is_empty() {
         return (vec![nearest as u32], vec![1.0]);
@@ -240,7 +240,7 @@ fn near_loop(mesh: &TriMesh, loop_points: &[[f32; 3]], radius: f32) -> (Vec<u32>
     for w in &mut weights {
         *w /= top;
     }
-    (vertices.drain(..).collect(), weights)
+    (vertices, weights)
 }
 
 /// Reference points r = p − f(p)·n ([JASD] §4.4.2 step 2): vertices pushed inward by their

@@ -222,9 +222,9 @@ pub fn build_skeleton(
     let areas = vertex_areas(mesh);
     let mut area = vec![0.0f64; parts.count];
     let mut centre_sum = vec![[0.0f64; 3]; parts.count];
-    for v in 0..n {
+    for (v, &av) in areas.iter().enumerate() {
         let p = parts.part_per_vertex[v] as usize;
-        let a = f64::from(areas[v].max(1e-12));
+        let a = f64::from(av.max(1e-12));
         area[p] += a;
         let r = mesh.position(v) - mesh.normal(v) * shape_radius.get(v).copied().unwrap_or(0.0);
         for k in 0..3 {
@@ -444,8 +444,8 @@ pub fn build_skeleton(
             sk.chains[pi] = vec![e.joint];
             continue;
         }
-        for v in 0..n {
-            member[v] = parts.part_per_vertex[v] == p;
+        for (m, &pv) in member.iter_mut().zip(&parts.part_per_vertex) {
+            *m = pv == p;
         }
         let width = BAND_WIDTH * e.radius;
         let mut bands = axis_bands(mesh, &member, &e.sources, width, &areas);

@@ -101,7 +101,7 @@ pub fn skin_weights(mesh: &TriMesh, parts: &PartGraph, sk: &Skeleton, bands: &[(
         let [a, b] = parts.junction_parts[k];
         for (&v, &w) in verts.iter().zip(ws) {
             let v = v as usize;
-            if v >= n || !(w > 0.0) {
+            if v >= n || w.is_nan() || w <= 0.0 {
                 continue;
             }
             let here = parts.part_per_vertex[v];

@@ -1,0 +1,268 @@
+"""Match junctura's skeleton to a Rigify metarig (numpy only, no bpy).
+
+The junction graph says which chains leave the central part; their places say what
+they are. In the mesh's object space, Z up and the character facing -Y (Blender's and
+Rigify's convention; glTF and FBX imports arrive so):
+
+- HUMAN: the torso is the part with at least five chains leaving it; the head's chain
+  leaves highest and points up, the legs' two leave lowest and point down, the arms are
+  the two left with the largest sideways reach; left is +X (Rigify's `.L`).
+- QUADRUPED: the torso has at least five chains (four legs and a head; a tail if there
+  is one); the legs are the four that point down, front and back by Y (the head is at -Y),
+  the head is the chain left that leaves farthest forward, a tail the one farthest back.
+
+Along a chain (its joints from the junction to the tip, following the largest branch),
+the inner joints nearest 50 % and 85 % of its length are the elbow or knee and the wrist
+or ankle; where a chain has none there, the points at those lengths stand in. `match`
+returns the target head and tail of each metarig bone it places, and the names of the
+chains it could not find; the caller leaves the other bones where Rigify put them,
+scaled to the character.
+"""
+
+import numpy as np
+
+UP = np.array([0.0, 0.0, 1.0])
+FORWARD = np.array([0.0, -1.0, 0.0])
+
+
+def chains_from(skeleton_joints, parents, part_of_joint, torso):
+    """The chains leaving part `torso`: lists of joint indices, each from the joint that
+    leads out of the torso to a tip, following the child with the most joints below."""
+    parents = np.asarray(parents)
+    n = len(parents)
+    children = [[] for _ in range(n)]
+    for c, p in enumerate(parents):
+        if p >= 0:
+            children[p].append(c)
+    below = np.zeros(n, dtype=np.int64)
+    for c in range(n):
+        p = parents[c]
+        while p >= 0:
+            below[p] += 1
+            p = parents[p]
+    out = []
+    for c in range(n):
+        p = parents[c]
+        if p < 0 or part_of_joint[c] == torso or part_of_joint[p] != torso:
+            continue
+        chain = [c]
+        while children[chain[-1]]:
+            chain.append(max(children[chain[-1]], key=lambda k: (below[k], -k)))
+        out.append(chain)
+    return out
+
+
+def torso_part(parents, part_of_joint, root_part):
+    """The part most chains leave (the root's when tied)."""
+    counts = {}
+    for c, p in enumerate(parents):
+        if p >= 0 and part_of_joint[p] != part_of_joint[c]:
+            counts[part_of_joint[p]] = counts.get(part_of_joint[p], 0) + 1
+    if not counts:
+        return root_part
+    best = max(counts.values())
+    return root_part if counts.get(root_part, 0) == best else max(counts, key=counts.get)
+
+
+def along(points, fraction):
+    """The point at `fraction` of a polyline's length."""
+    points = np.asarray(points, dtype=np.float64)
+    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    total = seg.sum()
+    if total <= 0:
+        return points[0].copy()
+    target = fraction * total
+    acc = 0.0
+    for k, s in enumerate(seg):
+        if acc + s >= target:
+            t = (target - acc) / s if s > 0 else 0.0
+            return points[k] + t * (points[k + 1] - points[k])
+        acc += s
+    return points[-1].copy()
+
+
+def split_chain(points):
+    """(start, middle, end-joint, tip) of a limb: the middle and end joints are the inner
+    joints nearest 50 % and 85 % of the length, or the points there."""
+    points = np.asarray(points, dtype=np.float64)
+    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)]) / max(seg.sum(), 1e-12)
+    inner = list(range(1, len(points) - 1))
+
+    def pick(fraction, after):
+        cands = [k for k in inner if k > after and abs(cum[k] - fraction) < 0.2]
+        if cands:
+            k = min(cands, key=lambda k: abs(cum[k] - fraction))
+            return points[k], k
+        return along(points, fraction), after
+
+    mid, k = pick(0.5, 0)
+    end, _ = pick(0.85, k)
+    return points[0], mid, end, points[-1]
+
+
+def _classify_human(chains, joints, centre):
+    starts = np.array([joints[c[0]] for c in chains])
+    tips = np.array([joints[c[-1]] for c in chains])
+    height = (starts - centre) @ UP
+    pointing = (tips - starts) @ UP
+    left = list(range(len(chains)))
+    found = {}
+    ups = [k for k in left if pointing[k] > 0]
+    if ups:
+        found["head"] = max(ups, key=lambda k: (height[k], pointing[k]))
+        left.remove(found["head"])
+    downs = sorted([k for k in left if pointing[k] < 0], key=lambda k: height[k])[:2]
+    _sides(found, "leg", downs, starts)
+    for k in downs:
+        left.remove(k)
+    arms = sorted(left, key=lambda k: -abs(starts[k][0] - centre[0]))[:2]
+    _sides(found, "arm", arms, starts)
+    return found
+
+
+def _sides(found, name, pair, starts):
+    """A pair of chains as `name.L` (the one farther along +X) and `name.R`; a single
+    chain by the side it is on."""
+    if len(pair) == 2:
+        a, b = sorted(pair, key=lambda k: -starts[k][0])
+        found[f"{name}.L"], found[f"{name}.R"] = a, b
+    elif len(pair) == 1:
+        found[f"{name}.L" if starts[pair[0]][0] >= 0 else f"{name}.R"] = pair[0]
+
+
+def _classify_quadruped(chains, joints, centre):
+    starts = np.array([joints[c[0]] for c in chains])
+    tips = np.array([joints[c[-1]] for c in chains])
+    pointing = (tips - starts) @ UP
+    left = list(range(len(chains)))
+    found = {}
+    legs = sorted([k for k in left if pointing[k] < 0], key=lambda k: pointing[k])[:4]
+    fwd = (starts - centre) @ FORWARD
+    legs.sort(key=lambda k: -fwd[k])
+    if len(legs) == 4:
+        _sides(found, "front_leg", legs[:2], starts)
+        _sides(found, "leg", legs[2:], starts)
+    else:
+        _sides(found, "leg", legs[:2], starts)
+    for k in legs:
+        left.remove(k)
+    if left:
+        found["head"] = max(left, key=lambda k: fwd[k])
+        left.remove(found["head"])
+    if left:
+        found["tail"] = min(left, key=lambda k: fwd[k])
+    return found
+
+
+def match(kind, joints, parents, part_of_joint, root_part, part_centre):
+    """Target (head, tail) per metarig bone name, and the chains not found.
+
+    `kind` is "HUMAN" or "QUADRUPED"; `joints` (J, 3), `parents` (J,), `part_of_joint`
+    (J,) are the skeleton's; `part_centre` is the torso part's centre, or None for the
+    root joint.
+    """
+    joints = np.asarray(joints, dtype=np.float64)
+    torso = torso_part(parents, part_of_joint, root_part)
+    chains = chains_from(joints, parents, part_of_joint, torso)
+    centre = joints[0] if part_centre is None else np.asarray(part_centre, float)
+    classify = _classify_human if kind == "HUMAN" else _classify_quadruped
+    found = classify(chains, joints, centre) if chains else {}
+    pts = {name: joints[chains[k]] for name, k in found.items()}
+    wanted = (
+        ["head", "arm.L", "arm.R", "leg.L", "leg.R"]
+        if kind == "HUMAN"
+        else ["head", "front_leg.L", "front_leg.R", "leg.L", "leg.R"]
+    )
+    missing = [w for w in wanted if w not in pts]
+    bones = {}
+    if kind == "HUMAN":
+        _human_bones(bones, pts, centre)
+    else:
+        _quadruped_bones(bones, pts, centre)
+    return bones, missing
+
+
+def _limb(bones, names, points, extra_toe=False):
+    a, b, c, d = split_chain(points)
+    bones[names[0]] = (a, b)
+    bones[names[1]] = (b, c)
+    bones[names[2]] = (c, d)
+    if extra_toe:
+        length = np.linalg.norm(d - c)
+        toe_dir = FORWARD - (FORWARD @ UP) * UP
+        bones[names[3]] = (d, d + 0.5 * length * toe_dir)
+
+
+def _human_bones(bones, pts, centre):
+    for side in ("L", "R"):
+        if f"arm.{side}" in pts:
+            p = pts[f"arm.{side}"]
+            _limb(bones, [f"upper_arm.{side}", f"forearm.{side}", f"hand.{side}"], p)
+            base = p[0].copy()
+            base[0] = centre[0] + 0.15 * (p[0][0] - centre[0])
+            bones[f"shoulder.{side}"] = (base, p[0])
+        if f"leg.{side}" in pts:
+            p = pts[f"leg.{side}"]
+            _limb(
+                bones,
+                [f"thigh.{side}", f"shin.{side}", f"foot.{side}", f"toe.{side}"],
+                p,
+                extra_toe=True,
+            )
+    hips = [pts[k][0] for k in ("leg.L", "leg.R") if k in pts]
+    shoulders = [pts[k][0] for k in ("arm.L", "arm.R") if k in pts]
+    if hips and shoulders:
+        h = np.mean(hips, axis=0)
+        s = np.mean(shoulders, axis=0)
+        h[:2] = s[:2] = centre[:2]
+        for i, name in enumerate(["spine", "spine.001", "spine.002", "spine.003"]):
+            bones[name] = (h + (s - h) * i / 4, h + (s - h) * (i + 1) / 4)
+        if "head" in pts:
+            n0, top = pts["head"][0], pts["head"][-1]
+            bones["spine.004"] = (s, s + 0.5 * (n0 - s))
+            bones["spine.005"] = (s + 0.5 * (n0 - s), n0)
+            bones["spine.006"] = (n0, top)
+
+
+def _quadruped_bones(bones, pts, centre):
+    for side in ("L", "R"):
+        if f"front_leg.{side}" in pts:
+            p = pts[f"front_leg.{side}"]
+            _limb(
+                bones,
+                [f"front_thigh.{side}", f"front_shin.{side}", f"front_foot.{side}", f"front_toe.{side}"],
+                p,
+                extra_toe=True,
+            )
+            base = p[0] + 0.3 * (centre - p[0])
+            bones[f"shoulder.{side}"] = (base, p[0])
+        if f"leg.{side}" in pts:
+            p = pts[f"leg.{side}"]
+            _limb(
+                bones,
+                [f"thigh.{side}", f"shin.{side}", f"foot.{side}", f"toe.{side}"],
+                p,
+                extra_toe=True,
+            )
+    back = [pts[k][0] for k in ("leg.L", "leg.R") if k in pts]
+    front = [pts[k][0] for k in ("front_leg.L", "front_leg.R") if k in pts]
+    if back and front:
+        h, c = np.mean(back, axis=0), np.mean(front, axis=0)
+        h[0] = c[0] = centre[0]
+        h[2] = c[2] = max(h[2], c[2], centre[2])
+        # Rigify's spine.004 is the hips, pointing forward; spine.005-.008 reach the
+        # chest, spine.003 to spine the tail, spine.009-.011 the neck and head.
+        hips_end = h + 0.2 * (c - h)
+        bones["spine.004"] = (h, hips_end)
+        for i, name in enumerate(["spine.005", "spine.006", "spine.007", "spine.008"]):
+            bones[name] = (hips_end + (c - hips_end) * i / 4, hips_end + (c - hips_end) * (i + 1) / 4)
+        if "tail" in pts:
+            t = np.vstack([h, pts["tail"]])
+            for i, name in enumerate(["spine.003", "spine.002", "spine.001", "spine"]):
+                bones[name] = (along(t, i / 4), along(t, (i + 1) / 4))
+        if "head" in pts:
+            p = pts["head"]
+            bones["spine.009"] = (c, p[0])
+            bones["spine.010"] = (p[0], along(p, 0.5))
+            bones["spine.011"] = (along(p, 0.5), p[-1])
