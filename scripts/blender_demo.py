@@ -48,6 +48,8 @@ def colour_material(bpy, name, attribute):
     attr.layer_name = attribute
     nt.links.new(attr.outputs["Color"], bsdf.inputs["Base Color"])
     bsdf.inputs["Roughness"].default_value = 0.6
+    # See-through, so that the bones inside show.
+    bsdf.inputs["Alpha"].default_value = 0.55
     return mat
 
 
@@ -103,9 +105,9 @@ def stage(bpy, ob, size, samples):
 
 
 def pose(bpy, arm, fig):
-    """Raise the bone nearest the right shoulder by 70 degrees and bend the one nearest
-    the left knee by 40: returns the bones posed."""
-    from mathutils import Quaternion, Vector
+    """Raise the bone nearest the right shoulder by 60 degrees (toward the mesh's up) and
+    bend the one nearest the left knee by 45 more: returns the bones posed."""
+    from mathutils import Matrix, Vector
 
     m = arm.matrix_world
 
@@ -113,12 +115,37 @@ def pose(bpy, arm, fig):
         p = Vector(p)
         return min(arm.pose.bones, key=lambda b: ((m @ b.head) - (m @ p)).length)
 
+    def turn(pb, axis, degrees):
+        # A rotation about `axis` (armature space) as the pose bone's local rotation.
+        b = pb.bone.matrix_local.to_3x3()
+        r = Matrix.Rotation(np.radians(degrees), 3, axis.normalized())
+        pb.rotation_mode = "QUATERNION"
+        pb.rotation_quaternion = (b.inverted() @ r @ b).to_quaternion()
+
     shoulder = nearest(fig.attachments[0])
     knee = nearest(fig.limb_bends[3])
-    for pb, axis, angle in ((shoulder, (0, 0, 1), 70.0), (knee, (1, 0, 0), 40.0)):
-        pb.rotation_mode = "QUATERNION"
-        pb.rotation_quaternion = Quaternion(Vector(axis), np.radians(angle))
+    up = Vector((0.0, 0.0, 1.0))
+    turn(shoulder, (shoulder.tail - shoulder.head).cross(up), 60.0)
+    turn(knee, Vector((1.0, 0.0, 0.0)), 45.0)
     return [shoulder.name, knee.name]
+
+
+def loops_follow_bones(arm, ob, loops):
+    """Parent each loop curve to its junction's bone, keeping it in place at rest, so the
+    posed render shows the loops on the limbs."""
+    from mathutils import Matrix
+
+    for c in loops:
+        bone = arm.data.bones.get(f"junctura_joint_{c['junctura_junction_id']:02d}")
+        if bone is None:
+            continue
+        c.parent = arm
+        c.parent_type = "BONE"
+        c.parent_bone = bone.name
+        at_tail = Matrix.Translation((0.0, bone.length, 0.0))
+        c.matrix_parent_inverse = (
+            arm.matrix_world @ bone.matrix_local @ at_tail
+        ).inverted() @ ob.matrix_world
 
 
 def bone_sticks(bpy, arm, material):
@@ -176,9 +203,16 @@ def main():
     if result != {"FINISHED"}:
         raise SystemExit(f"the analysis did not finish: {result}")
 
+    bpy.context.view_layer.update()  # matrix_world after the rotation
+    t5 = time.perf_counter()
+    result = bpy.ops.object.junctura_build_rig()
+    t6 = time.perf_counter()
+    if result != {"FINISHED"}:
+        raise SystemExit(f"the rig was not built: {result}")
     ob.data.materials.append(
         colour_material(bpy, "junctura_descriptor", "junctura_color")
     )
+    # The loops as the rig's run wrote them (it re-extracts from the cached analysis).
     loops = sorted(
         (c for c in ob.children if "junctura_junction_id" in c),
         key=lambda c: c["junctura_junction_id"],
@@ -187,13 +221,8 @@ def main():
     for c in loops:
         c.data.materials.append(green)
         c.data.bevel_depth *= 2.5
-    bpy.context.view_layer.update()  # matrix_world after the rotation
-    t5 = time.perf_counter()
-    result = bpy.ops.object.junctura_build_rig()
-    t6 = time.perf_counter()
-    if result != {"FINISHED"}:
-        raise SystemExit(f"the rig was not built: {result}")
     arm = bpy.data.objects["Figure.junctura_rig"]
+    loops_follow_bones(arm, ob, loops)
     posed = pose(bpy, arm, fig)
     bpy.context.view_layer.update()
     sticks = bone_sticks(bpy, arm, flat_material(bpy, "junctura_bone", (0.95, 0.8, 0.1)))

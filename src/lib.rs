@@ -5,7 +5,7 @@
 //! 2. [`sdf::compute_shape_radius`] casts rays into the solid for the shape radius f(p).
 //! 3. [`descriptor::junction_descriptor`] measures the local variation of f (Eq. 2 of [Lin21]).
 //!
-//! References (keys used in the module docs) are listed in README.md.
+//! References (keys used in the module docs) are listed in README.md and docs/method.md.
 
 pub mod baselines;
 pub mod error;

@@ -135,3 +135,31 @@ def test_another_root_and_an_unbound_rig(installed, figure):
     build(figure)
     assert len([o for o in bpy.data.objects if o.type == "ARMATURE"]) == 1
     assert len([m for m in figure.modifiers if m.type == "ARMATURE"]) == 1
+
+
+def test_the_bound_mesh_round_trips_through_gltf(installed, figure, tmp_path):
+    arm_ob = build(figure)
+    bones = sorted(b.name for b in arm_ob.data.bones)
+    v = world(figure, positions(figure.data))
+    weights = {g.name: vertex_group_weights(figure, g.name)[0] for g in figure.vertex_groups}
+    bone_groups = [n for n in weights if n in bones]
+    for ob in bpy.context.view_layer.objects:
+        ob.select_set(ob in (figure, arm_ob))
+    path = tmp_path / "figure.glb"
+    result = bpy.ops.export_scene.gltf(
+        filepath=str(path), export_format="GLB", use_selection=True, export_skins=True
+    )
+    assert result == {"FINISHED"}
+    bpy.ops.wm.read_homefile(use_empty=True)
+    assert bpy.ops.import_scene.gltf(filepath=str(path)) == {"FINISHED"}
+    (arm2,) = [o for o in bpy.data.objects if o.type == "ARMATURE"]
+    # (The importer adds an Icosphere as the bones' display shape.)
+    (mesh2,) = [o for o in bpy.data.objects if o.type == "MESH" and o.name == "Figure"]
+    assert sorted(b.name for b in arm2.data.bones) == bones
+    # glTF splits vertices along its own seams: match them by position.
+    v2 = world(mesh2, positions(mesh2.data))
+    nearest = np.array([np.argmin(((v - p) ** 2).sum(axis=1)) for p in v2])
+    assert np.abs(v[nearest] - v2).max() < 1e-4
+    for name in bone_groups:
+        got, _ = vertex_group_weights(mesh2, name)
+        np.testing.assert_allclose(got, weights[name][nearest], atol=2e-3, err_msg=name)
