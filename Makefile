@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml junctura.pyi
 
-.PHONY: all venv wheel demo test test-rust test-py bench evaluate ray-seeds fit-cuts fuzz lint clean
+.PHONY: all venv wheel demo test test-rust test-py bench evaluate evaluate-rig ray-seeds fit-cuts fuzz lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -53,6 +53,14 @@ bench: $(WHEEL_STAMP)
 evaluate:
 	cargo build --release
 	$(PY) scripts/eval_tables.py --out docs/evaluation.md
+
+# Skeletons against artist rigs (needs ../shared/rigged): junctura's own, then the Rigify
+# metarig fitted in Blender and generated (docs/rigging.md).
+RIGS ?= ../shared/rigged
+evaluate-rig: addon
+	cargo build --release
+	./target/release/junctura evaluate-rig --rigs $(RIGS)
+	$(PY) scripts/rigify_fit_eval.py --rigs $(RIGS) --zip $(ADDON_ZIP)
 
 # The default row for ray seeds 0-7: how much of each category's F1 is ray noise.
 ray-seeds:

@@ -106,17 +106,37 @@ def fit_metarig(context, ob, rig, kind, vertices):
         for eb in ebs:
             eb.head = Vector(c_char + s * (np.array(eb.head) - c_meta))
             eb.tail = Vector(c_char + s * (np.array(eb.tail) - c_meta))
+        # Bones that start where their parent ends keep doing so (Rigify connects such
+        # chains): an unplaced one moves with its placed parent, its own children with it.
+        starts_at_parent = {
+            eb.name: eb.parent is not None
+            and (eb.head - eb.parent.tail).length <= 1e-6 * max(s, 1e-9)
+            for eb in ebs
+        }
         # Parents first, so a connected child's head and its parent's tail agree.
         order = sorted(ebs, key=lambda eb: len(eb.parent_recursive))
+        moved = {}
+        origin = {eb.name: eb.head.copy() for eb in ebs}
         for eb in order:
             target = targets.get(eb.name)
-            if target is None:
-                continue
-            head, tail = (Vector(np.asarray(p, dtype=np.float64)) for p in target)
-            if (tail - head).length <= 1e-9:
-                continue
-            eb.head, eb.tail = head, tail
-            placed.append(eb.name)
+            head = tail = None
+            if target is not None:
+                head, tail = (Vector(np.asarray(p, dtype=np.float64)) for p in target)
+                if (tail - head).length <= 1e-9:
+                    head = tail = None
+            if head is not None:
+                eb.head, eb.tail = head, tail
+                placed.append(eb.name)
+                moved[eb.name] = True
+            elif eb.parent is not None and moved.get(eb.parent.name):
+                # At its parent's new tail, or where its parent's head went.
+                offset = (
+                    eb.parent.tail - eb.head
+                    if starts_at_parent[eb.name]
+                    else eb.parent.head - origin[eb.parent.name]
+                )
+                eb.head, eb.tail = eb.head + offset, eb.tail + offset
+                moved[eb.name] = True
     finally:
         bpy.ops.object.mode_set(mode="OBJECT")
         layer.objects.active = previous
