@@ -183,8 +183,21 @@ def match(kind, joints, parents, part_of_joint, root_part, part_centre):
     return bones, missing
 
 
-def _limb(bones, names, points, extra_toe=False):
+def _limb(bones, names, points, extra_toe=False, bend=None):
     a, b, c, d = split_chain(points)
+    # Rigify's limbs bend in the plane of their first two bones: a straight chain has none,
+    # so its middle joint is nudged the way the joint bends (elbows back, knees forward).
+    if bend is not None:
+        span = c - a
+        length = np.linalg.norm(span)
+        if length > 0:
+            u = span / length
+            off = (b - a) - ((b - a) @ u) * u
+            if np.linalg.norm(off) < 0.02 * length:
+                hint = np.asarray(bend, dtype=np.float64)
+                hint = hint - (hint @ u) * u
+                if np.linalg.norm(hint) > 1e-9:
+                    b = b + 0.03 * length * hint / np.linalg.norm(hint)
     bones[names[0]] = (a, b)
     bones[names[1]] = (b, c)
     bones[names[2]] = (c, d)
@@ -198,7 +211,12 @@ def _human_bones(bones, pts, centre):
     for side in ("L", "R"):
         if f"arm.{side}" in pts:
             p = pts[f"arm.{side}"]
-            _limb(bones, [f"upper_arm.{side}", f"forearm.{side}", f"hand.{side}"], p)
+            _limb(
+                bones,
+                [f"upper_arm.{side}", f"forearm.{side}", f"hand.{side}"],
+                p,
+                bend=-FORWARD,
+            )
             base = p[0].copy()
             base[0] = centre[0] + 0.15 * (p[0][0] - centre[0])
             bones[f"shoulder.{side}"] = (base, p[0])
@@ -209,6 +227,7 @@ def _human_bones(bones, pts, centre):
                 [f"thigh.{side}", f"shin.{side}", f"foot.{side}", f"toe.{side}"],
                 p,
                 extra_toe=True,
+                bend=FORWARD,
             )
     hips = [pts[k][0] for k in ("leg.L", "leg.R") if k in pts]
     shoulders = [pts[k][0] for k in ("arm.L", "arm.R") if k in pts]
@@ -234,6 +253,7 @@ def _quadruped_bones(bones, pts, centre):
                 [f"front_thigh.{side}", f"front_shin.{side}", f"front_foot.{side}", f"front_toe.{side}"],
                 p,
                 extra_toe=True,
+                bend=-FORWARD,
             )
             base = p[0] + 0.3 * (centre - p[0])
             bones[f"shoulder.{side}"] = (base, p[0])
@@ -244,6 +264,7 @@ def _quadruped_bones(bones, pts, centre):
                 [f"thigh.{side}", f"shin.{side}", f"foot.{side}", f"toe.{side}"],
                 p,
                 extra_toe=True,
+                bend=FORWARD,
             )
     back = [pts[k][0] for k in ("leg.L", "leg.R") if k in pts]
     front = [pts[k][0] for k in ("front_leg.L", "front_leg.R") if k in pts]

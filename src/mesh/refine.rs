@@ -44,12 +44,28 @@ impl Refined {
 }
 
 /// `mesh` refined until it has at least `min_vertices` vertices, or `None` when it has
-/// already (or has no faces to split).
+/// already (or has no faces to split). Only the faces of connected components with at
+/// least [`super::parts::SMALL_PART_AREA`] of the area are split: small pieces (eyes,
+/// teeth, the debris of a broken export), where no junction is looked for, stay as they
+/// are (components share no edge, so no crack opens).
 ///
 /// # Errors
 /// Those of [`TriMesh::new`] on the refined mesh (none for a valid input).
 pub fn refine(mesh: &TriMesh, min_vertices: usize) -> Result<Option<Refined>> {
     if mesh.vertex_count() >= min_vertices || mesh.face_count() == 0 {
+        return Ok(None);
+    }
+    let comp = mesh.component_per_vertex();
+    let ncomp = comp.iter().copied().max().map_or(0, |c| c as usize + 1);
+    let mut comp_area = vec![0.0f64; ncomp];
+    for &[a, b, c] in mesh.triangles() {
+        let [p, q, r] = [a, b, c].map(|i| mesh.position(i as usize));
+        comp_area[comp[a as usize] as usize] += f64::from(0.5 * (q - p).cross(r - p).length());
+    }
+    let total: f64 = comp_area.iter().sum();
+    let big = |c: u32| total.is_nan() || total <= 0.0 || comp_area[c as usize] >= super::parts::SMALL_PART_AREA * total;
+    let mut split: Vec<bool> = mesh.triangles().iter().map(|f| big(comp[f[0] as usize])).collect();
+    if !split.iter().any(|&s| s) {
         return Ok(None);
     }
     let mut v = mesh.vertices().to_vec();
@@ -58,7 +74,14 @@ pub fn refine(mesh: &TriMesh, min_vertices: usize) -> Result<Option<Refined>> {
     while v.len() < min_vertices {
         let mut mid: HashMap<(u32, u32), u32> = HashMap::with_capacity(t.len() * 3 / 2);
         let mut nt = Vec::with_capacity(t.len() * 4);
-        for &[a, b, c] in &t {
+        let mut nsplit = Vec::with_capacity(t.len() * 4);
+        for (&[a, b, c], &s) in t.iter().zip(&split) {
+            if !s {
+                nt.push([a, b, c]);
+                nsplit.push(false);
+                continue;
+            }
+            nsplit.extend_from_slice(&[true; 4]);
             let mut m = |x: u32, y: u32| {
                 *mid.entry((x.min(y), x.max(y))).or_insert_with(|| {
                     let (p, q) = (v[x as usize], v[y as usize]);
@@ -71,6 +94,7 @@ pub fn refine(mesh: &TriMesh, min_vertices: usize) -> Result<Option<Refined>> {
             nt.extend_from_slice(&[[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
         }
         t = nt;
+        split = nsplit;
     }
     let ids: Vec<u32> = (0..mesh.vertex_count())
         .map(|i| mesh.source_id(i))
@@ -101,5 +125,20 @@ mod tests {
             assert!((f(*p) - x).abs() < 1e-5);
         }
         assert!(refine(&mesh, 42).unwrap().is_none());
+    }
+
+    #[test]
+    fn small_pieces_are_not_split() {
+        let (mut v, mut t) = crate::shapes::icosphere(1.0, 1, [0.0; 3]);
+        let (ev, et) = crate::shapes::icosphere(0.05, 1, [3.0, 0.0, 0.0]);
+        let base = v.len() as u32;
+        v.extend(ev);
+        t.extend(et.iter().map(|f| f.map(|i| i + base)));
+        let mesh = TriMesh::new(v, t).unwrap();
+        let r = refine(&mesh, 500).unwrap().unwrap();
+        // The sphere is split twice (80 -> 1280 faces), the pebble's 80 faces stay.
+        assert_eq!(r.mesh.face_count(), 1280 + 80);
+        assert_eq!(r.mesh.vertex_count(), 642 + 42);
+        assert_eq!(r.mesh.diagnostics().boundary_edges, 0);
     }
 }

@@ -11,7 +11,10 @@ def draw(installed):
     rec = Recorder()
     panel = installed.panel.VIEW3D_PT_junctura
     panel.draw(
-        SimpleNamespace(layout=rec, draw_junctions=panel.draw_junctions), bpy.context
+        SimpleNamespace(
+            layout=rec, draw_junctions=panel.draw_junctions, draw_rig=panel.draw_rig
+        ),
+        bpy.context,
     )
     return rec
 
@@ -51,11 +54,23 @@ def test_draw_before_a_run_shows_parameters_and_buttons(installed, figure):
         "use_modifiers",
         "denoise",
         "live_update",
+        "root_part",
+        "bind",
     ):
         assert name in drawn, name
     assert all(args[0] == settings for args, _ in rec.calls("prop"))
     ops = {p.idname: p for p in rec.operators()}
-    assert set(ops) == {"mesh.junctura_analyze", "mesh.junctura_clear"}
+    assert set(ops) == {
+        "mesh.junctura_analyze",
+        "mesh.junctura_clear",
+        "object.junctura_build_rig",
+        "object.junctura_fit_metarig",
+    }
+    kinds = [p.values["kind"] for p in rec.operators() if p.idname == "object.junctura_fit_metarig"]
+    assert kinds == ["HUMAN", "QUADRUPED"]
+    settings.root_part = 2
+    rig = [p for p in draw(installed).operators() if p.idname == "object.junctura_build_rig"]
+    assert rig[0].values == {"root_part": 2, "bind": True}
     analyze = ops["mesh.junctura_analyze"].values
     assert analyze["ray_count"] == 44 and analyze["descriptor"] == "saliency"
     assert analyze == installed.properties.parameters(settings)
