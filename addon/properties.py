@@ -11,6 +11,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from .analysis import DEFAULTS
+from .updates import on_extraction_change
 
 AGGREGATE_ITEMS = (
     ("median", "Median", "Median of the ray lengths kept after outlier removal"),
@@ -133,20 +134,11 @@ def parameters(props):
     return {k: getattr(props, k) for k in keys}
 
 
-def _on_extraction_change(self, context):
-    # Moving the threshold re-extracts junctions from the cached descriptor.
-    if not self.live_update:
-        return
-    from .operators import live_reextract
-
-    live_reextract(context, self)
-
-
 class JuncturaSettings(bpy.types.PropertyGroup):
     """The panel's parameters, stored on the scene as `Scene.junctura`."""
 
     __annotations__ = {
-        **_analysis_annotations(update=_on_extraction_change),
+        **_analysis_annotations(update=on_extraction_change),
         "live_update": BoolProperty(
             name="Live Update",
             description=(

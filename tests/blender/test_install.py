@@ -1,5 +1,8 @@
 """The extension zip installs like a user's, registers, and carries the right manifest."""
 
+import os
+import subprocess
+import sys
 import tomllib
 import zipfile
 from pathlib import Path
@@ -92,3 +95,31 @@ def _op_registered():
     except KeyError:
         return False
     return True
+
+
+EXIT_SCRIPT = r"""
+import bpy
+import addon_utils  # importable once bpy is
+
+assert addon_utils.enable({module!r}, default_set=False) is not None
+settings = bpy.context.scene.junctura
+settings.live_update = False
+settings.threshold_quantile = 0.75  # a property with an update callback
+print("enabled", settings.threshold_quantile)
+"""
+
+
+def test_a_process_that_enabled_the_extension_exits_cleanly(installed, tmp_path):
+    # bpy as a module shuts Blender down when the interpreter exits; a reference from
+    # the extension that keeps `bpy` alive makes bpy 4.2 crash there (SIGSEGV).
+    # The subprocess shares this process's throw-away user folder (the installed files).
+    done = subprocess.run(
+        [sys.executable, "-c", EXIT_SCRIPT.format(module=MODULE)],
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert "enabled 0.75" in done.stdout, done.stdout + done.stderr[-2000:]
+    assert done.returncode == 0, done.stderr[-2000:]
