@@ -9,7 +9,8 @@ Use it from View3D > Sidebar > Junctura, or from a script:
 `bpy.ops.mesh.junctura_analyze()` on the active mesh object, `bpy.ops.mesh.junctura_clear()`.
 
 Modules: `properties` declares, `panel` draws, `operators` orchestrate, `mesh_io` is the
-only one touching mesh data; `analysis`, `colormap` and `nearest` use numpy only.
+only one touching mesh data; `analysis`, `colormap` and `nearest` use numpy only;
+`updates` holds the settings' update callback (it imports nothing).
 """
 
 import bpy
