@@ -8,6 +8,10 @@
 #                       tests/blender, once per Blender version: 5.0 (in $(VENV)), then
 #                       4.5 LTS and 4.2 LTS (each in a venv of its own, BPY_VENVS)
 #   make test-blender-5.0 / test-blender-4.5 / test-blender-4.2   one version only
+#   make wheels-cross   the abi3 wheels of the other platforms, cross-compiled (maturin
+#                       --zig; rustup fetches the Rust targets): target/wheels-cross/
+#   make addon-all      one zip per platform of the manifest (linux_x64, windows_x64,
+#                       macos_arm64, macos_x64) in dist/, each validated with the tool
 #   make demo-blender   analyse a built-in figure; save demo/junctura_demo.blend, render demo/junctura_demo.png
 #   make bench-blender  read + analyse + write timings on a ~100k-vertex mesh (printed)
 #
@@ -20,10 +24,24 @@ ADDON_WHEELS := $(or $(WHEEL_DIR),target/wheels)
 # The older Blender versions: bpy from requirements-bpy<NN>.txt in .venv-bpy<NN>.
 BPY_VENVS := .venv-bpy45 .venv-bpy42
 
-.PHONY: addon test-blender test-blender-5.0 test-blender-4.5 test-blender-4.2 demo-blender bench-blender clean-bpy-venvs
+# The platforms other than linux-x64: Rust targets cross-compiled with zig.
+CROSS_WHEEL_DIR := target/wheels-cross
+CROSS_TARGETS := x86_64-pc-windows-gnu aarch64-apple-darwin x86_64-apple-darwin
+
+.PHONY: addon addon-all wheels-cross test-blender test-blender-5.0 test-blender-4.5 test-blender-4.2 demo-blender bench-blender clean-bpy-venvs
 
 addon: wheel
 	$(PY) scripts/build_addon.py --wheels $(ADDON_WHEELS) --output-dir dist
+
+$(CROSS_WHEEL_DIR)/.built-%: $(STAMP) $(RUST_SOURCES)
+	rustup target list --installed | grep -qx $* || rustup target add $*
+	maturin build --quiet --release --zig --target $* -o $(CROSS_WHEEL_DIR)
+	touch $@
+
+wheels-cross: $(addprefix $(CROSS_WHEEL_DIR)/.built-,$(CROSS_TARGETS))
+
+addon-all: wheel wheels-cross
+	$(PY) scripts/build_addon.py --wheels $(ADDON_WHEELS) --wheels $(CROSS_WHEEL_DIR) --platforms all --output-dir dist
 
 .venv-bpy%/.installed: requirements-bpy%.txt
 	test -x $(@D)/bin/python || $(PYTHON) -m venv $(@D)

@@ -6,14 +6,15 @@ throw-away user folder: `BLENDER_USER_RESOURCES` points at a temporary directory
 set before bpy is imported and deleted at the end. The developer's own Blender
 configuration is never read or written.
 
-The zip is `$JUNCTURA_ADDON_ZIP`, or else the newest `dist/junctura-*-linux_x64.zip`
-(`make addon` builds it). The shared extension site-packages folder is put first on
+The zip is `$JUNCTURA_ADDON_ZIP`, or else the newest `dist/junctura-*-<platform>.zip`
+for this machine's platform (`make addon` builds linux_x64, `make addon-all` every one). The shared extension site-packages folder is put first on
 `sys.path`, so the tests import the bundled `junctura` even when another copy is
 installed in the virtual environment.
 """
 
 import importlib
 import os
+import platform
 import shutil
 import sys
 import tempfile
@@ -35,13 +36,24 @@ bpy = pytest.importorskip("bpy")
 MODULE = "bl_ext.user_default.junctura"
 
 
+def blender_platform():
+    """This machine's platform as Blender names it: linux-x64, windows-x64, macos-arm64, ..."""
+    system = {"Linux": "linux", "Windows": "windows", "Darwin": "macos"}[platform.system()]
+    machine = platform.machine().lower()
+    arch = {"x86_64": "x64", "amd64": "x64", "arm64": "arm64", "aarch64": "arm64"}[machine]
+    return f"{system}-{arch}"
+
+
+PLATFORM = blender_platform()
+
+
 def addon_zip():
     """The extension zip under test."""
     env = os.environ.get("JUNCTURA_ADDON_ZIP")
     if env:
         return Path(env)
     found = sorted(
-        (ROOT / "dist").glob("junctura-*-linux_x64.zip"),
+        (ROOT / "dist").glob(f"junctura-*-{PLATFORM.replace('-', '_')}.zip"),
         key=lambda p: p.stat().st_mtime,
     )
     return found[-1] if found else None

@@ -1,6 +1,7 @@
 """The extension zip installs like a user's, registers, and carries the right manifest."""
 
 import os
+import re
 import subprocess
 import sys
 import tomllib
@@ -10,24 +11,38 @@ from pathlib import Path
 import addon_utils
 import bpy
 import pytest
-from conftest import MODULE, ROOT, SITE, addon_zip
+from conftest import MODULE, PLATFORM, ROOT, SITE, addon_zip
+
+
+# The platform tag of the wheel each platform's zip holds.
+WHEEL_TAG = {
+    "linux-x64": r"manylinux2014_x86_64\.manylinux_2_17_x86_64",
+    "windows-x64": r"win_amd64",
+    "macos-arm64": r"macosx_\d+_\d+_arm64",
+    "macos-x64": r"macosx_\d+_\d+_x86_64",
+}
 
 
 def test_zip_is_named_like_blenders_tool_names_it_and_holds_the_wheel():
     z = addon_zip()
     cargo = tomllib.loads((ROOT / "Cargo.toml").read_text())
-    assert z.name == f"junctura-{cargo['package']['version']}-linux_x64.zip"
+    suffix = PLATFORM.replace("-", "_")
+    assert z.name == f"junctura-{cargo['package']['version']}-{suffix}.zip"
     with zipfile.ZipFile(z) as zf:
         names = zf.namelist()
         manifest = tomllib.loads(zf.read("blender_manifest.toml").decode())
     wheels = [n for n in names if n.startswith("wheels/")]
-    assert len(wheels) == 1 and "-cp311-abi3-" in wheels[0]
-    assert "manylinux2014_x86_64" in wheels[0] or "manylinux_2_17_x86_64" in wheels[0]
+    assert len(wheels) == 1
+    assert re.fullmatch(
+        rf"wheels/junctura-{cargo['package']['version']}-cp311-abi3-{WHEEL_TAG[PLATFORM]}\.whl",
+        wheels[0],
+    ), wheels
     assert {
         "__init__.py",
         "operators.py",
         "panel.py",
         "properties.py",
+        "updates.py",
         "mesh_io.py",
     } <= set(names)
     assert not [n for n in names if "__pycache__" in n or n.startswith("tests/")]
@@ -37,7 +52,27 @@ def test_zip_is_named_like_blenders_tool_names_it_and_holds_the_wheel():
     assert manifest["version"] == cargo["package"]["version"]
     assert manifest["license"] == ["SPDX:GPL-3.0-or-later"]
     assert "network" not in manifest.get("permissions", {})
-    assert [Path(w).name for w in manifest["wheels"]] == [Path(w).name for w in wheels]
+    # Blender's split build appends the platform's own lists, which installs read.
+    generated = manifest["build"]["generated"]
+    assert generated["platforms"] == [PLATFORM]
+    assert [Path(w).name for w in generated["wheels"]] == [Path(w).name for w in wheels]
+
+
+def test_the_source_manifest_has_one_wheel_per_platform():
+    manifest = tomllib.loads((ROOT / "addon" / "blender_manifest.toml").read_text())
+    cargo = tomllib.loads((ROOT / "Cargo.toml").read_text())
+    assert manifest["platforms"] == list(WHEEL_TAG)
+    names = [Path(w).name for w in manifest["wheels"]]
+    for p, tag in WHEEL_TAG.items():
+        mine = [
+            n
+            for n in names
+            if re.fullmatch(
+                rf"junctura-{cargo['package']['version']}-cp311-abi3-{tag}\.whl", n
+            )
+        ]
+        assert len(mine) == 1, (p, names)
+    assert len(names) == len(WHEEL_TAG)
 
 
 def test_install_enables_the_extension_and_unpacks_the_bundled_wheel(installed, core):
