@@ -1,4 +1,4 @@
-# Pictures of the evaluation (issue 5), included by the top-level Makefile, which provides
+# Pictures of the evaluation, included by the top-level Makefile, which provides
 # PY (the venv's python, with bpy and the junctura wheel) and the `wheel` target.
 #
 #   make pictures         one image per PSB model in $(PICTURES_OUT)/ (Blender headless,

@@ -51,7 +51,7 @@ EMBREEX = "embreex==4.4.0.post1"
 RAY_COUNT = 30
 CONE_ANGLE = 120.0
 GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
-# Issue targets on the teddy with 2 threads (issues 2, 3 and 5).
+# Speed targets on the teddy with 2 threads.
 TARGET_RADIUS_DESCRIPTOR = 0.25
 TARGET_ANALYZE = 0.3
 

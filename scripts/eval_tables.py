@@ -1,4 +1,4 @@
-"""Run `junctura evaluate` for every row of the README's evaluation tables and print them
+"""Run `junctura evaluate` for every row of the evaluation tables (docs/evaluation.md, docs/quality-log.md) and print them
 as Markdown (F1 % per category, then matching rate and precision overall).
 
 Usage: python scripts/eval_tables.py [--psb ../shared/psb] [--out docs/evaluation.md] [--only TEXT] [--reuse]

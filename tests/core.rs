@@ -1,4 +1,4 @@
-//! Shape radius and junction descriptor on shapes with known answers (issue 2).
+//! Shape radius and junction descriptor on shapes with known answers.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "test code: a panic is a failure")]
 

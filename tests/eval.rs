@@ -494,7 +494,7 @@ fn psb_noise_aware_scores_drop_false_loops() {
     }
     let (aware, blind) = (CategoryRow::from_models(&aware), CategoryRow::from_models(&blind));
     println!("noise-aware: {aware:?}; scored as clean: {blind:?}");
-    // 28 loops against 35 since the smoothing amplifies no shape (tenth session).
+    // 28 loops against 35 since the smoothing amplifies no shape (v3.8).
     assert!(aware.loops < 0.9 * blind.loops, "loops {} against {}", aware.loops, blind.loops);
     assert!(aware.f1 > blind.f1 + 0.05, "F1 {:.3} against {:.3}", aware.f1, blind.f1);
 }

@@ -1,4 +1,4 @@
-//! The junction pipeline on synthetic articulated figures with known attachments (issue 3).
+//! The junction pipeline on synthetic articulated figures with known attachments.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "test code: a panic is a failure")]
 

@@ -638,7 +638,7 @@ pub const CUT_THRESHOLD: f32 = 0.4;
 /// palm, where there is no peak, neck or branch).
 const STEP_RATIO: f32 = 1.5;
 /// Steps are kept only when they separate the mesh and cut off at least this share of its
-/// area: over the 80 development models, the seventh session's looser steps (ratio 1.3)
+/// area: over the 80 development models, v3.5's looser steps (ratio 1.3)
 /// cutting off 13.5-30 % of the area match people at q 0.70 in seven categories, and those
 /// under 5 % at 0.02-0.20 (`docs/quality-log.md`).
 const STEP_PART: f32 = 0.2;

@@ -2,7 +2,7 @@
 //! junction candidates it shows: branch points, narrowings, bends and steps.
 //!
 //! The radius-variation peaks of [`super::improved`] miss joints where the radius barely
-//! changes (elbows, knees, wrists, necks; issue 5). This module gives a second source that
+//! changes (elbows, knees, wrists, necks). This module gives a second source that
 //! does not rely on radius change, in the spirit of Reeb-graph skeletons [Hilaga01]:
 //! 1. g = edge-path distance from an extremity of each connected part (the vertex farthest
 //!    from the part's first vertex, the classic double sweep), so that the front starts as

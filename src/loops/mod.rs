@@ -15,7 +15,7 @@
 //!   "robust principal component analysis \[28\]" is argued in its docs), on
 //!   [`symmetric_eigen`], a Jacobi solver exact for repeated eigenvalues.
 //! - [`AxisScanner`]: cross-sections orthogonal to a limb axis at many offsets, for the
-//!   cut-where-the-perimeter-drops method (issue 5); a slice there costs a few tens of
+//!   cut-where-the-perimeter-drops method; a slice there costs a few tens of
 //!   microseconds.
 //!
 //! Symbols: the region's plane (centre, normal) → [`Pca::mean`], [`Pca::normal`]; the handle

@@ -34,7 +34,7 @@ const LAMBDA: f32 = 0.5;
 /// (a wavelength of some 13 edges) by 1.00085 per pass: nothing in tens of passes, but
 /// ×1.11-1.53 over the 125-500 passes (median 250) a mesh under noise of 5 % of the diagonal
 /// took. At the same extent (5 times the passes to a clean roughness), μ = −λ lifted that
-/// noise row from 49.1 to 59.4 (`docs/quality-log.md`, tenth session).
+/// noise row from 49.1 to 59.4 (`docs/quality-log.md`, v3.8).
 const MU: f32 = -LAMBDA;
 /// Smoothing passes between two roughness checks.
 const CHECK_EVERY: usize = 5;

@@ -59,9 +59,25 @@ def addon_zip():
     return found[-1] if found else None
 
 
+_EXIT_STATUS = {}
+
+
 def pytest_sessionfinish(session, exitstatus):
     """Delete the throw-away user folder."""
     shutil.rmtree(USER, ignore_errors=True)
+    _EXIT_STATUS["status"] = int(exitstatus)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    """End the process once pytest is done, without Blender's exit handlers: after Rigify
+    has generated a rig in the process, bpy 4.2.23 crashes in them (SIGSEGV) and bpy
+    4.5.18 hangs (a destructor waits for its delayed-close thread); 5.0.1 exits cleanly.
+    `test_install.py` checks in a process of its own that enabling the extension leaves
+    the exit clean."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(_EXIT_STATUS.get("status", 0))
 
 
 @pytest.fixture(scope="session")

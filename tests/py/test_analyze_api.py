@@ -1,4 +1,4 @@
-"""junctura.analyze / extract_junctions (issue 3): types, names, defaults, progress, cancel."""
+"""junctura.analyze / extract_junctions: types, names, defaults, progress, cancel."""
 
 import inspect
 import threading

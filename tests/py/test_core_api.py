@@ -1,4 +1,4 @@
-"""The Python API of the core (issue 2): dtypes, shapes, defaults, errors."""
+"""The Python API of the core: dtypes, shapes, defaults, errors."""
 
 import inspect
 import threading
@@ -92,7 +92,7 @@ def test_descriptor_shapes_and_constant_radius():
 
 
 def test_defaults_match_the_documented_api():
-    # Defaults are part of the interface (issue 2); the bpy properties must agree.
+    # Defaults are part of the interface; the bpy properties must agree.
     sig = inspect.signature(junctura.shape_radius)
     assert sig.parameters["ray_count"].default == 30
     assert sig.parameters["cone_angle"].default == 120.0
