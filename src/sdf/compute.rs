@@ -137,6 +137,9 @@ impl<'m> SdfContext<'m> {
         params.validate()?;
         // Never a copy the CPU cannot run, whatever the caller asked for.
         let code = if code == RayCode::best() { code } else { RayCode::Portable };
+        // Only x86-64 has a copy other than the portable one.
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = code;
         let mesh = self.mesh;
         let n = mesh.vertex_count();
         let samples = ConeSamples::new(params.ray_count, params.cone_angle);

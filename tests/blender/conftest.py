@@ -70,9 +70,10 @@ def pytest_sessionfinish(session, exitstatus):
 
 @pytest.hookimpl(trylast=True)
 def pytest_unconfigure(config):
-    """End the process once pytest is done, without Blender's exit handlers: after Rigify
-    has generated a rig in the process, bpy 4.2.23 crashes in them (SIGSEGV) and bpy
-    4.5.18 hangs (a destructor waits for its delayed-close thread); 5.0.1 exits cleanly.
+    """End the process once pytest is done, without Blender's exit handlers: bpy 4.2.23
+    crashes in them (SIGSEGV) once Blender's own add-ons have run in the process (Rigify
+    enabled, a glTF export), and bpy 4.5.18 hangs in them after Rigify has generated a rig
+    (a destructor waits for its delayed-close thread); 5.0.1 exits cleanly.
     `test_install.py` checks in a process of its own that enabling the extension leaves
     the exit clean."""
     sys.stdout.flush()

@@ -621,6 +621,12 @@ pub fn run_traced(case: &Case, stage: &mut dyn FnMut(&str)) -> Result<Outcome, S
     if let Some((stage, s)) = a.timings.iter().find(|(_, s)| !s.is_finite()) {
         return Err(format!("timing {stage} = {s}"));
     }
+    stage("build_rig");
+    // The Python `analyze` builds the rig on every result: it must hold on anything.
+    match junctura::rig::build_rig(&mesh, &a.extraction, &a.shape_radius, None) {
+        Ok(rig) => check_rig(&rig, &mesh)?,
+        Err(e) => return Err(format!("build_rig failed on an analysis: {e}")),
+    }
     stage("junction_descriptor(analysis shape_radius)");
     if let Ok(x) = junctura::descriptor::junction_descriptor(mesh.vertices(), &a.shape_radius, case.k_neighbors) {
         all_finite("junction_descriptor(analysis shape_radius)", &x)?;
@@ -630,6 +636,51 @@ pub fn run_traced(case: &Case, stage: &mut dyn FnMut(&str)) -> Result<Outcome, S
         check_extraction("extract_junctions(analysis fields)", &e, n)?;
     }
     Ok(Outcome::Analysed(a.extraction.junctions.len()))
+}
+
+/// The rig's invariants: a part per face and vertex, a tree of finite joints, bones between
+/// a joint and its child, at most four influences summing to 1 on every vertex.
+fn check_rig(rig: &junctura::rig::Rig, mesh: &TriMesh) -> Result<(), String> {
+    let parts = rig.parts.len() as u32;
+    if rig.part_per_face.len() != mesh.face_count() || rig.part_per_vertex.len() != mesh.vertex_count() {
+        return Err("rig: part arrays of the wrong length".into());
+    }
+    if rig.part_per_face.iter().chain(&rig.part_per_vertex).any(|&p| p >= parts) {
+        return Err("rig: a part index out of range".into());
+    }
+    let sk = &rig.skeleton;
+    let j = sk.joints.len();
+    if j == 0 || sk.parent.len() != j || sk.parent[0] != -1 {
+        return Err("rig: no root joint".into());
+    }
+    if sk.joints.iter().any(|p| !p.is_finite()) {
+        return Err("rig: a joint is not finite".into());
+    }
+    for c in 1..j {
+        let (mut x, mut steps) = (c as i32, 0);
+        while x > 0 {
+            x = sk.parent[x as usize];
+            steps += 1;
+            if x < 0 || steps > j {
+                return Err(format!("rig: joint {c} does not reach the root"));
+            }
+        }
+    }
+    for b in &sk.bones {
+        if b.head as usize >= j || b.tail as usize >= j || sk.parent[b.tail as usize] != b.head as i32 {
+            return Err(format!("rig: bone {} is not a joint and its child", b.name));
+        }
+    }
+    if rig.skin.weights.len() != mesh.vertex_count() {
+        return Err("rig: skin of the wrong length".into());
+    }
+    for (bones, w) in rig.skin.bones.iter().zip(&rig.skin.weights) {
+        let sum: f32 = w.iter().sum();
+        if !sum.is_finite() || (sum - 1.0).abs() > 1e-4 || bones.iter().any(|&b| b >= sk.bones.len() as i32) {
+            return Err(format!("rig: skin {bones:?} {w:?}"));
+        }
+    }
+    Ok(())
 }
 
 /// Decodes and runs; panics on a failure (what the fuzzer records as a crash).
