@@ -155,7 +155,8 @@ def test_the_bound_mesh_round_trips_through_gltf(installed, figure, tmp_path):
     (arm2,) = [o for o in bpy.data.objects if o.type == "ARMATURE"]
     # (The importer adds an Icosphere as the bones' display shape.)
     (mesh2,) = [o for o in bpy.data.objects if o.type == "MESH" and o.name == "Figure"]
-    assert sorted(b.name for b in arm2.data.bones) == bones
+    # Blender 4.2's glTF add-on adds a "neutral_bone" of its own.
+    assert sorted(b.name for b in arm2.data.bones if b.name != "neutral_bone") == bones
     # glTF splits vertices along its own seams: match them by position.
     v2 = world(mesh2, positions(mesh2.data))
     nearest = np.array([np.argmin(((v - p) ** 2).sum(axis=1)) for p in v2])
