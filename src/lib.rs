@@ -17,6 +17,7 @@ pub mod shapes;
 pub use error::{JuncturaError, Result};
 pub use mesh::{MeshDiagnostics, TriMesh};
 pub mod analysis;
+pub mod batch;
 pub mod bvh;
 pub mod descriptor;
 pub mod junction;

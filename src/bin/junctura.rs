@@ -123,6 +123,31 @@ enum Command {
         #[command(flatten)]
         args: AnalysisArgs,
     },
+    /// Analyse and rig many meshes (OFF, OBJ, PLY files, or folders searched for them): one
+    /// result file per mesh in OUT (`<name>.junctura.json`, or `.npz` with the per-vertex
+    /// arrays), `summary.json` and `summary.csv`. Finished results are skipped unless
+    /// `--force`; a mesh that fails is recorded and the batch goes on; a progress bar with
+    /// ETA shows on a terminal.
+    Batch {
+        /// Mesh files and folders.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Threads; meshes are analysed side by side on them, and each analysis splits its
+        /// own work across them too. 0 (the default): one per core.
+        #[arg(long, default_value_t = 0)]
+        workers: usize,
+        /// "json" or "npz".
+        #[arg(long, default_value = "json")]
+        format: String,
+        /// Analyse again meshes whose result is there.
+        #[arg(long)]
+        force: bool,
+        #[command(flatten)]
+        args: AnalysisArgs,
+    },
     /// Rig one mesh (OFF, OBJ, PLY): junctions, parts, a skeleton and skin weights, written
     /// in RigNet's text format (`joints NAME x y z`, `root NAME`, `hier PARENT CHILD`,
     /// `skin VERTEX JOINT w ...`, a bone's weights under its head joint).
@@ -298,6 +323,9 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
         }
         Command::EvaluateRig { rigs, json, args } => evaluate_rig(&rigs, json, &args)?,
         Command::Rig { mesh, out, root_part, args } => rig(&mesh, &out, root_part, &args)?,
+        Command::Batch { inputs, out, workers, format, force, args } => {
+            batch(&inputs, &out, workers, &format, force, &args)?;
+        }
         Command::Score { loops, psb, categories } => {
             let psb = Psb::open(&psb)?;
             let file = LoopsFile::read(&loops)?;
@@ -408,6 +436,69 @@ fn evaluate(
         write_json(&path, &serde_json::to_value(&table).unwrap_or_default())?;
         println!("wrote {}", path.display());
     }
+    Ok(())
+}
+
+/// `batch`: many meshes, one result each, a summary; resumable.
+fn batch(
+    inputs: &[PathBuf],
+    out: &std::path::Path,
+    workers: usize,
+    format: &str,
+    force: bool,
+    a: &AnalysisArgs,
+) -> Result<(), JuncturaError> {
+    use junctura::batch::{Format, Outcome, plan, run_item, write_summary};
+    use rayon::prelude::*;
+    let format: Format = format.parse()?;
+    let workers = if workers == 0 { std::thread::available_parallelism().map_or(1, usize::from) } else { workers };
+    let params = AnalyzeParams { sdf: a.sdf_params()?, k_neighbors: a.k_neighbors, ..AnalyzeParams::new() };
+    let items = plan(inputs, out, format)?;
+    let bar = indicatif::ProgressBar::new(items.len() as u64);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} meshes, {elapsed} elapsed, ETA {eta} {msg}")
+    {
+        bar.set_style(style);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build()
+        .map_err(|e| JuncturaError::invalid("workers", workers, &format!("a thread count the system allows ({e})")))?;
+    let t0 = Instant::now();
+    let outcomes: Vec<Outcome> = pool.install(|| {
+        items
+            .par_iter()
+            .map(|item| {
+                let o = run_item(item, &params, format, force);
+                if let Some(name) = item.input.file_name() {
+                    bar.set_message(name.to_string_lossy().into_owned());
+                }
+                bar.inc(1);
+                o
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let rows: Vec<_> = items.into_iter().zip(outcomes).collect();
+    write_summary(out, &rows)?;
+    let count = |f: fn(&Outcome) -> bool| rows.iter().filter(|(_, o)| f(o)).count();
+    let (done, skipped, failed) = (
+        count(|o| matches!(o, Outcome::Done { .. })),
+        count(|o| matches!(o, Outcome::Skipped)),
+        count(|o| matches!(o, Outcome::Failed(_))),
+    );
+    let seconds = t0.elapsed().as_secs_f64();
+    println!(
+        "{} meshes: {done} analysed, {skipped} skipped (already there), {failed} failed, in {seconds:.1} s ({:.1} meshes per minute)",
+        rows.len(),
+        if seconds > 0.0 { 60.0 * done as f64 / seconds } else { 0.0 }
+    );
+    for (item, o) in &rows {
+        if let Outcome::Failed(e) = o {
+            println!("  failed: {}: {e}", item.input.display());
+        }
+    }
+    println!("wrote {}", out.join("summary.json").display());
     Ok(())
 }
 
