@@ -13,7 +13,7 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
-from . import mesh_io, metarig_match
+from . import mesh_io, metarig_match, rig
 
 KINDS = {
     "HUMAN": "armature_basic_human_metarig_add",
@@ -34,14 +34,7 @@ def find_metarigs(ob):
 
 def remove_metarigs(ob):
     """Remove the metarigs fitted to `ob` (and their data if unused): the names."""
-    removed = []
-    for meta in find_metarigs(ob):
-        data = meta.data
-        removed.append(meta.name)
-        bpy.data.objects.remove(meta)
-        if data is not None and data.users == 0:
-            bpy.data.armatures.remove(data)
-    return removed
+    return rig.remove_armature_objects(find_metarigs(ob))
 
 
 def ensure_rigify():

@@ -98,7 +98,13 @@ def remove_rig(ob):
     for name in [g.name for g in ob.vertex_groups if is_bone_group(g.name)]:
         ob.vertex_groups.remove(ob.vertex_groups[name])
         removed.append(name)
-    for arm_ob in find_rigs(ob):
+    return removed + remove_armature_objects(find_rigs(ob))
+
+
+def remove_armature_objects(objects):
+    """Remove Armature objects and their data when nothing else uses it: the names."""
+    removed = []
+    for arm_ob in objects:
         data = arm_ob.data
         removed.append(arm_ob.name)
         bpy.data.objects.remove(arm_ob)
