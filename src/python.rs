@@ -247,10 +247,13 @@ impl Monitor for PyMonitor {
 }
 
 /// An `(n, 3)` numpy array from rows.
-pub(crate) fn rows3<T: numpy::Element + Copy>(py: Python<'_>, rows: Vec<[T; 3]>) -> PyResult<Bound<'_, PyArray2<T>>> {
+pub(crate) fn rows<T: numpy::Element + Copy, const N: usize>(
+    py: Python<'_>,
+    rows: Vec<[T; N]>,
+) -> PyResult<Bound<'_, PyArray2<T>>> {
     let n = rows.len();
     let flat: Vec<T> = rows.into_iter().flatten().collect();
-    let a = Array2::from_shape_vec((n, 3), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let a = Array2::from_shape_vec((n, N), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(a.into_pyarray(py))
 }
 
@@ -259,7 +262,7 @@ pub(crate) fn rows3<T: numpy::Element + Copy>(py: Python<'_>, rows: Vec<[T; 3]>)
 fn read_mesh<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     guarded(|| {
         let (v, t) = py.detach(|| crate::mesh::read_mesh(&path))?;
-        Ok((rows3(py, v)?.into_any(), rows3(py, t)?.into_any()))
+        Ok((rows(py, v)?.into_any(), rows(py, t)?.into_any()))
     })
 }
 
@@ -486,13 +489,6 @@ fn vec3(py: Python<'_>, v: glam::Vec3) -> Py<PyAny> {
     v.to_array().to_vec().into_pyarray(py).into_any().unbind()
 }
 
-fn rows4<T: numpy::Element + Copy>(py: Python<'_>, rows: Vec<[T; 4]>) -> PyResult<Bound<'_, PyArray2<T>>> {
-    let n = rows.len();
-    let flat: Vec<T> = rows.into_iter().flatten().collect();
-    let a = Array2::from_shape_vec((n, 4), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok(a.into_pyarray(py))
-}
-
 fn build_analysis<'py>(
     py: Python<'py>,
     mesh: &TriMesh,
@@ -511,7 +507,7 @@ fn build_analysis<'py>(
             center: vec3(py, j.center),
             normal: vec3(py, j.normal),
             radius: f64::from(j.radius),
-            loop_points: rows3(py, j.loop_points)?.into_any().unbind(),
+            loop_points: rows(py, j.loop_points)?.into_any().unbind(),
             vertices: j.vertices.into_pyarray(py).into_any().unbind(),
             weights: j.weights.into_pyarray(py).into_any().unbind(),
             score: f64::from(j.score),
@@ -561,7 +557,7 @@ fn build_analysis<'py>(
     }
     let sk = &rig.skeleton;
     let skeleton = PySkeleton {
-        joints: rows3(py, sk.joints.iter().map(|p| p.to_array()).collect())?.into_any().unbind(),
+        joints: rows(py, sk.joints.iter().map(|p| p.to_array()).collect())?.into_any().unbind(),
         parents: sk.parent.clone().into_pyarray(py).into_any().unbind(),
         names: pyo3::types::PyList::new(py, &sk.names)?.into_any().unbind(),
         part_of_joint: sk
@@ -600,8 +596,8 @@ fn build_analysis<'py>(
             .unbind(),
         parts: parts.into_any().unbind(),
         skeleton: Bound::new(py, skeleton)?.into_any().unbind(),
-        skin_bones: rows4(py, rig.skin.bones)?.into_any().unbind(),
-        skin_weights: rows4(py, rig.skin.weights)?.into_any().unbind(),
+        skin_bones: rows(py, rig.skin.bones)?.into_any().unbind(),
+        skin_weights: rows(py, rig.skin.weights)?.into_any().unbind(),
     };
     Bound::new(py, a)
 }
