@@ -86,8 +86,18 @@ fn a_humanoid_is_cut_into_a_body_and_limbs_with_elbows_and_tips() {
     let sk = &rig.skeleton;
     check_tree_and_skin(&rig, mesh.vertex_count());
     let (ba, bb, br) = fig.body;
-    let root = sk.joints[0];
-    assert!(root.distance(0.5 * (ba + bb)) < br, "root {root} not in the body");
+    // The torso's chain (root, spine) runs inside the body from one end to the other.
+    let inside = |p: Vec3| {
+        let t = ((p - ba).dot(bb - ba) / (bb - ba).length_squared()).clamp(0.0, 1.0);
+        p.distance(ba + (bb - ba) * t) < br
+    };
+    let torso = &sk.chains[sk.root_part as usize];
+    assert!(torso.len() >= 3 && torso[0] == 0, "a torso chain of one joint: {:?}", sk.names);
+    for &j in torso {
+        assert!(inside(sk.joints[j as usize]), "{} at {} not in the body", sk.names[j as usize], sk.joints[j as usize]);
+    }
+    let span = sk.joints[torso[0] as usize].distance(sk.joints[*torso.last().unwrap() as usize]);
+    assert!(span > 0.5 * ba.distance(bb), "the torso chain spans {span} of a body {} long", ba.distance(bb));
     let near = |p: Vec3, r: f32| sk.joints.iter().any(|q| q.distance(p) <= r);
     let d: Vec<f32> = fig
         .limbs

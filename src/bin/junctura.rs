@@ -541,12 +541,29 @@ fn rig(path: &std::path::Path, out: &std::path::Path, root_part: i64, a: &Analys
     Ok(())
 }
 
+/// The kind of a skeleton joint by its name ([`junctura::rig::Skeleton::names`]).
+fn joint_kind(name: &str) -> &'static str {
+    if name.ends_with("_tip") {
+        "tip"
+    } else if name.contains("_bend") {
+        "bend"
+    } else if name.starts_with("contact_") {
+        "contact"
+    } else if name.starts_with("joint_") {
+        "junction"
+    } else {
+        "torso"
+    }
+}
+
 /// `evaluate-rig`: junction centres against the attachment joints of artist rigs.
 fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisArgs) -> Result<(), JuncturaError> {
     let params = AnalyzeParams { sdf: a.sdf_params()?, k_neighbors: a.k_neighbors, ..AnalyzeParams::new() };
     let mut rows = Vec::new();
     let mut skeleton_rows: Vec<(String, SkeletonScore, f64)> = Vec::new();
     let (mut found, mut attachments, mut near, mut centres) = (0, 0, 0, 0);
+    // Per kind of predicted joint: (near an artist joint, all).
+    let mut kinds: std::collections::BTreeMap<&'static str, (usize, usize)> = Default::default();
     println!(
         "{:<8} {:>6} {:>5} {:>9} {:>11} {:>11} {:>7}",
         "id", "verts", "parts", "junctions", "attachments", "near joint", "seconds"
@@ -566,6 +583,10 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
         let sk = &built.skeleton;
         let parents: Vec<Option<usize>> = sk.parent.iter().map(|&p| usize::try_from(p).ok()).collect();
         let k = SkeletonScore::new(&rig, &sk.joints, &parents, mesh.bbox_diagonal());
+        for (name, &near) in sk.names.iter().zip(&k.predicted_near) {
+            let e = kinds.entry(joint_kind(name)).or_insert((0, 0));
+            *e = (e.0 + usize::from(near), e.1 + 1);
+        }
         skeleton_rows.push((id.clone(), k.clone(), seconds + rig_seconds));
         println!(
             "{id:<8} {:>6} {:>5} {:>9} {:>7}/{:<3} {:>7}/{:<3} {seconds:>7.2}",
@@ -642,6 +663,8 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
         pct(pr, pn),
         pct(ar, an)
     );
+    let by_kind: Vec<String> = kinds.iter().map(|(k, (a, b))| format!("{k} {a}/{b}")).collect();
+    println!("predicted joints near an artist joint, by kind: {}", by_kind.join(", "));
     if let Some(path) = json_out {
         write_json(
             &path,

@@ -340,6 +340,8 @@ pub struct SkeletonScore {
     pub predicted: (usize, usize),
     /// Artist attachment joints and those with a predicted joint within reach.
     pub attachments: (usize, usize),
+    /// Per predicted joint, whether an artist joint is within reach.
+    pub predicted_near: Vec<bool>,
 }
 
 /// Bones of a rig as segments (parent, child).
@@ -396,6 +398,7 @@ impl SkeletonScore {
             joints: (art.len(), found(art, joints)),
             predicted: (joints.len(), found(joints, art)),
             attachments: (att.len(), found(&att, joints)),
+            predicted_near: joints.iter().map(|&p| nearest(p, art) <= limit).collect(),
         }
     }
 }

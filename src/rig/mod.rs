@@ -10,6 +10,7 @@
 pub mod parts;
 pub mod skeleton;
 pub mod skin;
+pub mod torso;
 
 pub use parts::PartGraph;
 pub use skeleton::{Bone, Skeleton};

@@ -12,12 +12,16 @@
 //!   knee, a tentacle's segments). A part entered by one cut and left by one (an upper arm
 //!   between a shoulder's and an elbow's junction) gets its axis between the two joints; a
 //!   part with several children (a palm, a torso) gets none.
+//! - The root part's joints: where its children attach at several levels along its axis,
+//!   a chain from the heaviest end (hips, spine, chest: [`super::torso`]), each child
+//!   hanging from the nearest; else one joint at its centre.
 //! - Pieces of the surface no junction links to the rest (a limb modelled apart, sunk into
 //!   the body) are attached where they come closest to it (a contact joint).
 //! - A junction that would close a cycle of parts (the second end of a handle) is left out
 //!   of the hierarchy.
 
 use super::parts::PartGraph;
+use super::torso::{Attachment, torso_chain};
 use crate::junction::{Junction, vertex_areas};
 use crate::mesh::TriMesh;
 use glam::Vec3;
@@ -28,6 +32,12 @@ pub const BEND_TOLERANCE: f32 = 0.5;
 pub const MIN_BEND_DEGREES: f32 = 20.0;
 /// The axis bands' width, in radii of the junction the part is entered by.
 const BAND_WIDTH: f32 = 0.5;
+/// A tip joint lies this many radii of the part's junction inside the part's end.
+const TIP_INSET: f32 = 1.0;
+/// Smoothing passes over a part's axis before its bends are looked for.
+const AXIS_SMOOTHING: usize = 1;
+/// The axis bands' least width, in median edge lengths of the part.
+const BAND_EDGES: f32 = 0.0;
 
 /// A bone: from its head joint to its tail joint.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,7 +59,8 @@ pub struct Skeleton {
     pub joints: Vec<Vec3>,
     /// Parent joint of every joint, −1 for the root.
     pub parent: Vec<i32>,
-    /// Joint names, unique: `root`, `joint_07` (at junction 7), `joint_07_bend1`,
+    /// Joint names, unique: `root`, `spine_01` (the root part's chain),
+    /// `joint_07` (at junction 7), `joint_07_bend1`,
     /// `joint_07_tip`, `contact_03` (where part 3, linked by no junction, touches the rest).
     pub names: Vec<String>,
     /// The part every joint belongs to (the part a junction's joint leads into).
@@ -393,7 +404,18 @@ pub fn build_skeleton(
         sk.names.push(format!("contact_{start:02}"));
         sk.part_of_joint.push(start);
         sk.contacts += 1;
-        let radius = shape_radius.get(u as usize).copied().filter(|r| *r > 0.0).unwrap_or(0.05 * mesh.bbox_diagonal());
+        // The piece's length scale: its median shape radius (one vertex's can be tiny).
+        let mut radii: Vec<f32> = outside
+            .iter()
+            .filter_map(|&v| shape_radius.get(v as usize).copied())
+            .filter(|r| r.is_finite() && *r > 0.0)
+            .collect();
+        let radius = if radii.is_empty() {
+            0.05 * mesh.bbox_diagonal()
+        } else {
+            let mid = radii.len() / 2;
+            *radii.select_nth_unstable_by(mid, f32::total_cmp).1
+        };
         entry[start as usize] =
             Some(Entry { joint: sk.joints.len() as u32 - 1, sources: vec![u], radius, parent_part });
         grow(start, &mut sk, &mut entry, &mut reached, &mut order);
@@ -411,8 +433,33 @@ pub fn build_skeleton(
     for &p in &order {
         let pi = p as usize;
         let Some(e) = &entry[pi] else {
-            // The root part: one joint; a rig with no junction gets a tip along its axis.
+            // The root part: a chain of joints along its axis where its children attach at
+            // several levels (hips, spine, chest), else one joint; a rig with no junction
+            // gets a tip along its axis.
             sk.chains[pi] = vec![0];
+            let attachments: Vec<Attachment> = child_parts[pi]
+                .iter()
+                .filter_map(|&c| entry[c as usize].as_ref().map(|ce| (c, ce)))
+                .map(|(c, ce)| Attachment {
+                    at: sk.joints[ce.joint as usize],
+                    radius: ce.radius,
+                    area: subtree_area(&child_parts, &area, c),
+                })
+                .collect();
+            for (m, &pv) in member.iter_mut().zip(&parts.part_per_vertex) {
+                *m = pv == p;
+            }
+            if let Some(chain) = torso_chain(mesh, &member, &areas, &attachments) {
+                sk.joints[0] = chain[0];
+                for (m, &q) in chain.iter().enumerate().skip(1) {
+                    let up = *sk.chains[pi].last().unwrap_or(&0);
+                    sk.joints.push(q);
+                    sk.parent.push(up as i32);
+                    sk.names.push(format!("spine_{m:02}"));
+                    sk.part_of_joint.push(p);
+                    sk.chains[pi].push(sk.joints.len() as u32 - 1);
+                }
+            }
             if child_parts[pi].is_empty() {
                 let tip = principal_tip(mesh, &parts.part_per_vertex, p, centre[pi]);
                 sk.joints.push(tip);
@@ -428,6 +475,12 @@ pub fn build_skeleton(
         let at = sk.joints[e.joint as usize];
         let head = if pc.len() < 2 {
             pc.first().copied().unwrap_or(0)
+        } else if e.parent_part == sk.root_part {
+            // On the torso's chain: the nearest joint (a shoulder hangs from the chest).
+            pc.iter()
+                .copied()
+                .min_by(|&a, &b| sk.joints[a as usize].distance(at).total_cmp(&sk.joints[b as usize].distance(at)))
+                .unwrap_or(0)
         } else {
             let seg = (0..pc.len() - 1)
                 .min_by(|&a, &b| {
@@ -447,7 +500,9 @@ pub fn build_skeleton(
         for (m, &pv) in member.iter_mut().zip(&parts.part_per_vertex) {
             *m = pv == p;
         }
-        let width = BAND_WIDTH * e.radius;
+        // Bands hold whole rings of vertices on a coarse mesh: at least BAND_EDGES of the
+        // part's median edge wide, or their centroids zig-zag across the axis.
+        let width = (BAND_WIDTH * e.radius).max(BAND_EDGES * median_edge(mesh, &member));
         let mut bands = axis_bands(mesh, &member, &e.sources, width, &areas);
         let start = sk.joints[e.joint as usize];
         let (end, end_joint) = match children.first() {
@@ -467,6 +522,7 @@ pub fn build_skeleton(
         let mut pts = vec![start];
         pts.extend(bands.iter().map(|b| b.1));
         pts.push(end);
+        let pts = smoothed(&pts, AXIS_SMOOTHING);
         let kept = simplify(&pts, BEND_TOLERANCE * e.radius);
         let inner = bends(&pts, &kept, e.radius);
         let stem = sk.names[e.joint as usize].clone();
@@ -483,6 +539,11 @@ pub fn build_skeleton(
             None => {
                 let end =
                     if end.distance(*pts.first().unwrap_or(&start)) > 0.0 { end } else { end + Vec3::Z * e.radius };
+                // The tip joint stays a radius inside the end (where an artist's last joint
+                // is, not the surface's extremity), on the last segment.
+                let prev = sk.joints[*chain.last().unwrap_or(&e.joint) as usize];
+                let back = (TIP_INSET * e.radius).min(0.5 * end.distance(prev));
+                let end = end + (prev - end).normalize_or_zero() * back;
                 sk.joints.push(end);
                 sk.parent.push(*chain.last().unwrap_or(&e.joint) as i32);
                 sk.names.push(format!("{stem}_tip"));
@@ -505,6 +566,49 @@ pub fn build_skeleton(
     }
     build_bones(&mut sk);
     sk
+}
+
+/// `pts` with every inner point averaged with its neighbours (¼, ½, ¼) `passes` times; the
+/// ends stay. A coarse mesh's band centroids zig-zag across the axis; a bend spans several
+/// bands and stays.
+fn smoothed(pts: &[Vec3], passes: usize) -> Vec<Vec3> {
+    let mut cur = pts.to_vec();
+    for _ in 0..passes {
+        let prev = cur.clone();
+        for i in 1..cur.len().saturating_sub(1) {
+            cur[i] = 0.25 * prev[i - 1] + 0.5 * prev[i] + 0.25 * prev[i + 1];
+        }
+    }
+    cur
+}
+
+/// The median length of the edges between `member` vertices (0 without any).
+fn median_edge(mesh: &TriMesh, member: &[bool]) -> f32 {
+    let adj = mesh.adjacency();
+    let mut lengths: Vec<f32> = Vec::new();
+    for v in (0..mesh.vertex_count()).filter(|&v| member[v]) {
+        for &u in adj.neighbors(v) {
+            if (u as usize) > v && member[u as usize] {
+                lengths.push(mesh.position(v).distance(mesh.position(u as usize)));
+            }
+        }
+    }
+    if lengths.is_empty() {
+        return 0.0;
+    }
+    let mid = lengths.len() / 2;
+    *lengths.select_nth_unstable_by(mid, f32::total_cmp).1
+}
+
+/// The area of part `p` and of every part below it.
+fn subtree_area(child_parts: &[Vec<u32>], area: &[f64], p: u32) -> f64 {
+    let mut stack = vec![p];
+    let mut total = 0.0;
+    while let Some(x) = stack.pop() {
+        total += area[x as usize];
+        stack.extend(&child_parts[x as usize]);
+    }
+    total
 }
 
 /// A point along the principal axis of part `p`'s vertices from `centre`, at their extent.

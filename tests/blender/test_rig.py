@@ -92,10 +92,12 @@ def test_posing_a_limb_moves_it_rigidly_and_leaves_the_body(installed, core, fig
     groups = {g.name: vertex_group_weights(figure, g.name)[0] for g in figure.vertex_groups}
     bands = [w for name, w in groups.items() if name.startswith("junctura_junction_")]
     in_band = np.any([w > 0 for w in bands], axis=0)
-    limb_bones = [b for b in arm_ob.data.bones if b.parent is not None and b.parent.parent is None]
+    # The torso (the root, and its spine where limbs leave it at several levels) and the
+    # limbs hanging from it.
+    torso = {b.name for b in arm_ob.data.bones if b.name == "junctura_root" or b.name.startswith("junctura_spine_")}
+    limb_bones = [b for b in arm_ob.data.bones if b.name not in torso and b.parent is not None and b.parent.name in torso]
     assert len(limb_bones) >= 4, [b.name for b in arm_ob.data.bones]
-    root = next(b for b in arm_ob.data.bones if b.parent is None)
-    body = (groups[root.name] > 1.0 - 1e-6) & ~in_band
+    body = (sum(groups.get(n, 0.0) for n in torso) > 1.0 - 1e-6) & ~in_band
     assert body.sum() > 100
     for bone in limb_bones:
         subtree = {bone.name} | {c.name for c in bone.children_recursive}
