@@ -14,6 +14,7 @@
 //! failure on one mesh is its [`Outcome::Failed`], and the batch goes on.
 
 use crate::analysis::{AnalyzeParams, analyze};
+use crate::blender::{Blender, is_blender_file};
 use crate::error::{JuncturaError, Result};
 use crate::mesh::{TriMesh, read_mesh};
 use crate::progress::Silent;
@@ -86,15 +87,15 @@ fn is_mesh(path: &Path) -> bool {
         .is_some_and(|e| matches!(e.to_ascii_lowercase().as_str(), "off" | "obj" | "ply"))
 }
 
-fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
+fn walk(dir: &Path, blender: bool, out: &mut Vec<PathBuf>) -> Result<()> {
     let io = |e: std::io::Error| JuncturaError::Io { path: dir.display().to_string(), reason: e.to_string() };
     let mut entries: Vec<PathBuf> =
         std::fs::read_dir(dir).map_err(io)?.map(|e| e.map(|e| e.path())).collect::<std::io::Result<_>>().map_err(io)?;
     entries.sort();
     for p in entries {
         if p.is_dir() {
-            walk(&p, out)?;
-        } else if is_mesh(&p) {
+            walk(&p, blender, out)?;
+        } else if is_mesh(&p) || (blender && is_blender_file(&p)) {
             out.push(p);
         }
     }
@@ -109,11 +110,19 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 /// [`JuncturaError::Io`] for an input that does not exist or a folder that cannot be read;
 /// [`JuncturaError::InvalidParameter`] when two meshes would write the same result file.
 pub fn plan(inputs: &[PathBuf], out_dir: &Path, format: Format) -> Result<Vec<Item>> {
+    plan_with(inputs, out_dir, format, false)
+}
+
+/// [`plan`], and with `blender` the folders' glTF, GLB, FBX and `.blend` files too.
+///
+/// # Errors
+/// As [`plan`].
+pub fn plan_with(inputs: &[PathBuf], out_dir: &Path, format: Format, blender: bool) -> Result<Vec<Item>> {
     let mut items = Vec::new();
     for input in inputs {
         let found: Vec<(PathBuf, String)> = if input.is_dir() {
             let mut files = Vec::new();
-            walk(input, &mut files)?;
+            walk(input, blender, &mut files)?;
             files
                 .into_iter()
                 .map(|f| {
@@ -195,11 +204,43 @@ fn i32_bytes(x: impl IntoIterator<Item = i32>) -> Vec<u8> {
 /// Analyses and rigs one mesh with `params` and writes its result (unless it is there and
 /// not `force`d).
 pub fn run_item(item: &Item, params: &AnalyzeParams, format: Format, force: bool) -> Outcome {
+    run_item_with(item, params, format, force, None)
+}
+
+/// [`run_item`], reading a glTF, GLB, FBX or `.blend` input through `blender` (converted
+/// into a temporary PLY, deleted afterwards); without one such an input fails.
+pub fn run_item_with(
+    item: &Item,
+    params: &AnalyzeParams,
+    format: Format,
+    force: bool,
+    blender: Option<&Blender>,
+) -> Outcome {
     if !force && item.output.is_file() {
         return Outcome::Skipped;
     }
     let t0 = Instant::now();
-    match analyse_and_write(item, params, format) {
+    let written = if is_blender_file(&item.input) {
+        match blender {
+            Some(b) => {
+                static COUNT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+                let k = COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let ply = std::env::temp_dir().join(format!("junctura-blender-{}-{k}.ply", std::process::id()));
+                let r = b.convert(&item.input, &ply).and_then(|()| analyse_and_write(item, &ply, params, format));
+                let _ = std::fs::remove_file(&ply);
+                r
+            }
+            None => Err(JuncturaError::Io {
+                path: item.input.display().to_string(),
+                reason: "glTF, FBX and .blend files are read through Blender: run in Blender mode \
+                         (junctura batch --blender, junctura.batch(..., blender=True))"
+                    .into(),
+            }),
+        }
+    } else {
+        analyse_and_write(item, &item.input, params, format)
+    };
+    match written {
         Ok((vertices, junctions, joints)) => {
             Outcome::Done { vertices, junctions, joints, seconds: t0.elapsed().as_secs_f64() }
         }
@@ -207,8 +248,14 @@ pub fn run_item(item: &Item, params: &AnalyzeParams, format: Format, force: bool
     }
 }
 
-fn analyse_and_write(item: &Item, params: &AnalyzeParams, format: Format) -> Result<(usize, usize, usize)> {
-    let (v, t) = read_mesh(&item.input)?;
+/// Reads the mesh from `source` (the input, or its conversion), analyses, rigs and writes it.
+fn analyse_and_write(
+    item: &Item,
+    source: &Path,
+    params: &AnalyzeParams,
+    format: Format,
+) -> Result<(usize, usize, usize)> {
+    let (v, t) = read_mesh(source)?;
     let mesh = TriMesh::new(v, t)?;
     let a = analyze(&mesh, params, &Silent)?;
     let rig = crate::rig::build_rig(&mesh, &a.extraction, &a.shape_radius, None)?;
@@ -284,7 +331,36 @@ fn analyse_and_write(item: &Item, params: &AnalyzeParams, format: Format) -> Res
     Ok((mesh.vertex_count(), a.extraction.junctions.len(), sk.joints.len()))
 }
 
-/// The summary of a batch, as JSON (`summary.json`) and CSV (`summary.csv`) in `out_dir`.
+impl Outcome {
+    /// The summary's name of this outcome: `"done"`, `"skipped"` or `"failed"`.
+    pub fn status(&self) -> &'static str {
+        match self {
+            Outcome::Done { .. } => "done",
+            Outcome::Skipped => "skipped",
+            Outcome::Failed(_) => "failed",
+        }
+    }
+}
+
+/// One row of the summary: `mesh`, `result`, `status` (`done`, `skipped`, `failed`),
+/// `vertices`, `junctions`, `joints`, `seconds` (null unless done) and `error` (null
+/// unless failed).
+pub fn summary_row(item: &Item, outcome: &Outcome) -> serde_json::Value {
+    let (v, j, k, s, err) = match outcome {
+        Outcome::Done { vertices, junctions, joints, seconds } => {
+            (Some(*vertices), Some(*junctions), Some(*joints), Some(*seconds), None)
+        }
+        Outcome::Skipped => (None, None, None, None, None),
+        Outcome::Failed(e) => (None, None, None, None, Some(e.as_str())),
+    };
+    json!({
+        "mesh": item.input.display().to_string(), "result": item.output.display().to_string(),
+        "status": outcome.status(), "vertices": v, "junctions": j, "joints": k, "seconds": s, "error": err,
+    })
+}
+
+/// The summary of a batch, as JSON (`summary.json`) and CSV (`summary.csv`) in `out_dir`,
+/// one [`summary_row`] per mesh.
 ///
 /// # Errors
 /// [`JuncturaError::Io`].
@@ -292,29 +368,25 @@ pub fn write_summary(out_dir: &Path, rows: &[(Item, Outcome)]) -> Result<()> {
     let mut csv = String::from("mesh,result,status,vertices,junctions,joints,seconds,error\n");
     let mut list = Vec::new();
     for (item, outcome) in rows {
-        let (status, v, j, k, s, err) = match outcome {
-            Outcome::Done { vertices, junctions, joints, seconds } => {
-                ("done", Some(*vertices), Some(*junctions), Some(*joints), Some(*seconds), None)
-            }
-            Outcome::Skipped => ("skipped", None, None, None, None, None),
-            Outcome::Failed(e) => ("failed", None, None, None, None, Some(e.as_str())),
+        let row = summary_row(item, outcome);
+        let cell = |key: &str| match &row[key] {
+            serde_json::Value::Null => String::new(),
+            serde_json::Value::Number(x) if key == "seconds" => format!("{:.3}", x.as_f64().unwrap_or(0.0)),
+            x => x.to_string(),
         };
-        let cell = |x: Option<String>| x.unwrap_or_default();
         let quoted = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
         csv.push_str(&format!(
-            "{},{},{status},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{}\n",
             quoted(&item.input.display().to_string()),
             quoted(&item.output.display().to_string()),
-            cell(v.map(|x| x.to_string())),
-            cell(j.map(|x| x.to_string())),
-            cell(k.map(|x| x.to_string())),
-            cell(s.map(|x| format!("{x:.3}"))),
-            err.map(quoted).unwrap_or_default(),
+            outcome.status(),
+            cell("vertices"),
+            cell("junctions"),
+            cell("joints"),
+            cell("seconds"),
+            row["error"].as_str().map(quoted).unwrap_or_default(),
         ));
-        list.push(json!({
-            "mesh": item.input.display().to_string(), "result": item.output.display().to_string(),
-            "status": status, "vertices": v, "junctions": j, "joints": k, "seconds": s, "error": err,
-        }));
+        list.push(row);
     }
     let text = serde_json::to_vec_pretty(&json!({ "meshes": list }))
         .map_err(|e| JuncturaError::Io { path: out_dir.display().to_string(), reason: e.to_string() })?;

@@ -18,10 +18,13 @@ pub use error::{JuncturaError, Result};
 pub use mesh::{MeshDiagnostics, TriMesh};
 pub mod analysis;
 pub mod batch;
+pub mod blender;
 pub mod bvh;
 pub mod descriptor;
 pub mod junction;
 pub mod progress;
+#[cfg(feature = "cli")]
+pub mod progress_bar;
 #[cfg(feature = "python")]
 mod python;
 pub mod rig;

@@ -3,7 +3,8 @@
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
 use junctura::analysis::AnalyzeParams;
-use junctura::batch::{Format, Outcome, plan, run_item, write_summary};
+use junctura::batch::{Format, Outcome, plan, plan_with, run_item, run_item_with, write_summary};
+use junctura::blender::Blender;
 use junctura::shapes::Figure;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -126,4 +127,65 @@ fn a_missing_input_and_clashing_names_are_refused() {
     assert!(clash.is_err(), "{clash:?}");
     assert!("xml".parse::<Format>().is_err());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn blender_files_are_listed_in_blender_mode_only_and_fail_without_a_blender() {
+    let dir = scratch("blender");
+    let (v, t) = Figure::humanoid(0.3, 0.0).mesh(0.08);
+    std::fs::write(dir.join("in/figure.off"), off(&v, &t)).unwrap();
+    for name in ["scene.glb", "more/scene.gltf", "rig.fbx", "shot.blend"] {
+        std::fs::write(dir.join("in").join(name), "not read here").unwrap();
+    }
+    let out = dir.join("out");
+    let names = |items: &[junctura::batch::Item]| -> Vec<String> {
+        items.iter().map(|i| i.input.strip_prefix(dir.join("in")).unwrap().display().to_string()).collect()
+    };
+    assert_eq!(names(&plan(&[dir.join("in")], &out, Format::Json).unwrap()), ["figure.off"]);
+    let all = plan_with(&[dir.join("in")], &out, Format::Json, true).unwrap();
+    assert_eq!(names(&all), ["figure.off", "more/scene.gltf", "rig.fbx", "scene.glb", "shot.blend"]);
+    let glb = &all[3];
+    let Outcome::Failed(e) = run_item_with(glb, &AnalyzeParams::new(), Format::Json, false, None) else {
+        panic!("a .glb without a Blender")
+    };
+    assert!(e.contains("through Blender") && e.contains("scene.glb"), "{e}");
+    let missing = Blender::new("/nonexistent/python3").unwrap_err().to_string();
+    assert!(missing.contains("bpy"), "{missing}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_command_line_says_when_no_blender_is_found() {
+    let dir = scratch("no-blender");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_junctura"))
+        .args(["batch", "--blender", "--out"])
+        .arg(dir.join("out"))
+        .arg(dir.join("in"))
+        .env("PATH", "")
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("blender") && stderr.contains("bpy"), "{stderr}");
+    assert!(!dir.join("out").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn output_into_a_closed_pipe_ends_quietly() {
+    use std::io::Read;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_junctura"))
+        .args(["demo", "--out"])
+        .arg(std::env::temp_dir().join(format!("junctura-batch-pipe-{}", std::process::id())))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read nothing: close the pipe before the command prints.
+    drop(child.stdout.take());
+    let mut stderr = String::new();
+    child.stderr.take().unwrap().read_to_string(&mut stderr).unwrap();
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status} {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
 }

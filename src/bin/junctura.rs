@@ -11,12 +11,32 @@ use junctura::junction::{ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
 use junctura::mesh::read_mesh;
 use junctura::sdf::{Aggregate, SdfParams};
+use junctura::progress_bar::{StageBar, counter};
 use junctura::{JuncturaError, TriMesh, progress::Silent};
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
+
+/// `println!` that ends the process quietly (status 0) when stdout is a closed pipe, as in
+/// `junctura evaluate ... | head`, where `println!` would panic.
+macro_rules! out {
+    () => { print_line(format_args!("")) };
+    ($($arg:tt)*) => { print_line(format_args!($($arg)*)) };
+}
+
+fn print_line(args: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout.write_fmt(args).and_then(|()| stdout.write_all(b"\n")) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("junctura: error: cannot write to standard output: {e}");
+        std::process::exit(1);
+    }
+}
 
 #[derive(Parser)]
 #[command(name = "junctura", version, about = "Junction-aware shape descriptor for articulated meshes")]
@@ -123,7 +143,8 @@ enum Command {
         #[command(flatten)]
         args: AnalysisArgs,
     },
-    /// Analyse and rig many meshes (OFF, OBJ, PLY files, or folders searched for them): one
+    /// Analyse and rig many meshes (OFF, OBJ, PLY files, or folders searched for them; glTF,
+    /// GLB, FBX and .blend files too with --blender): one
     /// result file per mesh in OUT (`<name>.junctura.json`, or `.npz` with the per-vertex
     /// arrays), `summary.json` and `summary.csv`. Finished results are skipped unless
     /// `--force`; a mesh that fails is recorded and the batch goes on; a progress bar with
@@ -145,6 +166,14 @@ enum Command {
         /// Analyse again meshes whose result is there.
         #[arg(long)]
         force: bool,
+        /// Also read glTF, GLB, FBX and .blend files (and find them in folders) through
+        /// Blender: each is imported, its meshes joined in world space and triangulated.
+        #[arg(long)]
+        blender: bool,
+        /// The Blender of --blender (implies it): a `blender` executable, or a Python that
+        /// can import bpy. Default: `blender` on PATH, else a python3 on PATH with bpy.
+        #[arg(long, value_name = "PROGRAM")]
+        blender_program: Option<PathBuf>,
         #[command(flatten)]
         args: AnalysisArgs,
     },
@@ -220,7 +249,10 @@ fn analyze(
     let mesh = TriMesh::new(v, t)?;
     let t_validate = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
-    let sdf = junctura::analysis::shape_radius(&mesh, &params, &Silent)?;
+    let bar = StageBar::new();
+    let sdf = junctura::analysis::shape_radius(&mesh, &params, &bar);
+    bar.finish();
+    let sdf = sdf?;
     let t_sdf = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
     let desc = junction_descriptor(mesh.vertices(), &sdf.radius_per_vertex, a.k_neighbors)?;
@@ -244,14 +276,14 @@ fn analyze(
 }
 
 fn print_summary(s: &serde_json::Value) {
-    println!("{}: {} vertices, {} faces", s["mesh"].as_str().unwrap_or("?"), s["vertices"], s["faces"]);
+    out!("{}: {} vertices, {} faces", s["mesh"].as_str().unwrap_or("?"), s["vertices"], s["faces"]);
     let d = &s["diagnostics"];
-    println!(
+    out!(
         "  mesh: {} components, {} flipped, {} boundary edges, {} non-manifold edges, {} degenerate faces",
         d["components"], d["flipped_components"], d["boundary_edges"], d["non_manifold_edges"], d["degenerate_faces"]
     );
     let t = &s["seconds"];
-    println!(
+    out!(
         "  seconds: read {:.3}, validate {:.3}, shape radius (with the BVH) {:.3} ({:.2} M rays/s), descriptor {:.3}",
         t["read"].as_f64().unwrap_or(0.0),
         t["validate"].as_f64().unwrap_or(0.0),
@@ -259,10 +291,10 @@ fn print_summary(s: &serde_json::Value) {
         s["rays_per_second"].as_f64().unwrap_or(0.0) / 1e6,
         t["descriptor"].as_f64().unwrap_or(0.0)
     );
-    println!("  filled vertices: {}, rays missed: {} of {}", s["filled_vertices"], s["rays_missed"], s["rays"]);
+    out!("  filled vertices: {}, rays missed: {} of {}", s["filled_vertices"], s["rays_missed"], s["rays"]);
     for key in ["shape_radius", "descriptor"] {
         let x = &s[key];
-        println!(
+        out!(
             "  {key}: min {:.5} median {:.5} p95 {:.5} max {:.5}",
             x["min"].as_f64().unwrap_or(0.0),
             x["median"].as_f64().unwrap_or(0.0),
@@ -289,7 +321,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             print_summary(&r.summary);
             if let Some(path) = json {
                 write_json(&path, &json!({"summary": r.summary, "per_vertex": r.arrays}))?;
-                println!("wrote {}", path.display());
+                out!("wrote {}", path.display());
             }
         }
         Command::Evaluate {
@@ -323,13 +355,18 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
         }
         Command::EvaluateRig { rigs, json, args } => evaluate_rig(&rigs, json, &args)?,
         Command::Rig { mesh, out, root_part, args } => rig(&mesh, &out, root_part, &args)?,
-        Command::Batch { inputs, out, workers, format, force, args } => {
-            batch(&inputs, &out, workers, &format, force, &args)?;
+        Command::Batch { inputs, out, workers, format, force, blender, blender_program, args } => {
+            let blender = if blender || blender_program.is_some() {
+                Some(junctura::blender::Blender::find(blender_program.as_deref())?)
+            } else {
+                None
+            };
+            batch(&inputs, &out, workers, &format, force, blender.as_ref(), &args)?;
         }
         Command::Score { loops, psb, categories } => {
             let psb = Psb::open(&psb)?;
             let file = LoopsFile::read(&loops)?;
-            println!("{}", score_loops_file(&psb, &file, &categories)?);
+            out!("{}", score_loops_file(&psb, &file, &categories)?);
         }
         Command::Demo { out } => {
             let (v, t) = junctura::shapes::Figure::humanoid(0.3, 0.0).mesh(0.03);
@@ -338,7 +375,7 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             print_summary(&r.summary);
             let path = out.join("junctura_demo.json");
             write_json(&path, &json!({"summary": r.summary, "per_vertex": r.arrays}))?;
-            println!("wrote {}", path.display());
+            out!("wrote {}", path.display());
         }
     }
     Ok(())
@@ -372,7 +409,9 @@ fn evaluate(
     }
     let mut models = BTreeMap::new();
     let mut scores = Vec::new();
-    for entry in psb.select(categories)? {
+    let entries = psb.select(categories)?;
+    let bar = counter(entries.len());
+    for entry in entries {
         let model = psb.load(entry.id)?;
         let truth = ModelTruth::new(&model)?;
         let mut mesh = TriMesh::new(model.vertices.clone(), model.triangles.clone())?;
@@ -392,29 +431,34 @@ fn evaluate(
         } else {
             String::new()
         };
-        eprintln!(
-            "{:>4} {:<10} loops {:>2}  cuts {:>5.1}  matched {:>5.1}  {:.2}s{smoothed}",
-            entry.id,
-            entry.category,
-            loops.len(),
-            score.cuts,
-            score.matched,
-            seconds
-        );
+        bar.suspend(|| {
+            eprintln!(
+                "{:>4} {:<10} loops {:>2}  cuts {:>5.1}  matched {:>5.1}  {:.2}s{smoothed}",
+                entry.id,
+                entry.category,
+                loops.len(),
+                score.cuts,
+                score.matched,
+                seconds
+            );
+        });
+        bar.set_message(format!("{} {}", entry.id, entry.category));
+        bar.inc(1);
         scores.push(score);
         models.insert(entry.id, ModelLoops { loops, seconds });
     }
+    bar.finish_and_clear();
     let table = Table::from_models(&scores, &psb.categories());
     let noise_seed_shown =
         if noise > 0.0 && noise_seed != NOISE_SEED { format!(" noise_seed={noise_seed}") } else { String::new() };
-    println!(
+    out!(
         "descriptor={descriptor} method={method} noise={noise}{noise_seed_shown} ray_count={} ray_seed={} k_neighbors={}",
         a.ray_count, a.ray_seed, a.k_neighbors
     );
-    println!("{table}");
+    out!("{table}");
     if human {
-        println!("human agreement:");
-        println!("{}", human_agreement(&psb, categories)?);
+        out!("human agreement:");
+        out!("{}", human_agreement(&psb, categories)?);
     }
     if let Some(path) = loops_json {
         let mut p = serde_json::Map::new();
@@ -430,11 +474,11 @@ fn evaluate(
         p.insert("denoise".into(), json!(denoise == Denoise::Auto));
         let file = LoopsFile { method: method.to_owned(), params: p, models };
         file.write(&path)?;
-        println!("wrote {}", path.display());
+        out!("wrote {}", path.display());
     }
     if let Some(path) = json_out {
         write_json(&path, &serde_json::to_value(&table).unwrap_or_default())?;
-        println!("wrote {}", path.display());
+        out!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -446,20 +490,16 @@ fn batch(
     workers: usize,
     format: &str,
     force: bool,
+    blender: Option<&junctura::blender::Blender>,
     a: &AnalysisArgs,
 ) -> Result<(), JuncturaError> {
-    use junctura::batch::{Format, Outcome, plan, run_item, write_summary};
+    use junctura::batch::{Format, Outcome, plan_with, run_item_with, write_summary};
     use rayon::prelude::*;
     let format: Format = format.parse()?;
     let workers = if workers == 0 { std::thread::available_parallelism().map_or(1, usize::from) } else { workers };
     let params = AnalyzeParams { sdf: a.sdf_params()?, k_neighbors: a.k_neighbors, ..AnalyzeParams::new() };
-    let items = plan(inputs, out, format)?;
-    let bar = indicatif::ProgressBar::new(items.len() as u64);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} meshes, {elapsed} elapsed, ETA {eta} {msg}")
-    {
-        bar.set_style(style);
-    }
+    let items = plan_with(inputs, out, format, blender.is_some())?;
+    let bar = counter(items.len());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(workers)
         .build()
@@ -469,7 +509,7 @@ fn batch(
         items
             .par_iter()
             .map(|item| {
-                let o = run_item(item, &params, format, force);
+                let o = run_item_with(item, &params, format, force, blender);
                 if let Some(name) = item.input.file_name() {
                     bar.set_message(name.to_string_lossy().into_owned());
                 }
@@ -488,17 +528,17 @@ fn batch(
         count(|o| matches!(o, Outcome::Failed(_))),
     );
     let seconds = t0.elapsed().as_secs_f64();
-    println!(
+    out!(
         "{} meshes: {done} analysed, {skipped} skipped (already there), {failed} failed, in {seconds:.1} s ({:.1} meshes per minute)",
         rows.len(),
         if seconds > 0.0 { 60.0 * done as f64 / seconds } else { 0.0 }
     );
     for (item, o) in &rows {
         if let Outcome::Failed(e) = o {
-            println!("  failed: {}: {e}", item.input.display());
+            out!("  failed: {}: {e}", item.input.display());
         }
     }
-    println!("wrote {}", out.join("summary.json").display());
+    out!("wrote {}", out.join("summary.json").display());
     Ok(())
 }
 
@@ -528,7 +568,7 @@ fn rig(path: &std::path::Path, out: &std::path::Path, root_part: i64, a: &Analys
     std::fs::write(&tmp, text).map_err(io)?;
     std::fs::rename(&tmp, out).map_err(io)?;
     let sk = &built.skeleton;
-    println!(
+    out!(
         "{}: {} junctions, {} parts (root part {}), {} joints, {} bones; analyze {t_analyze:.2} s, rig {t_rig:.2} s",
         path.display(),
         result.extraction.junctions.len(),
@@ -537,7 +577,7 @@ fn rig(path: &std::path::Path, out: &std::path::Path, root_part: i64, a: &Analys
         sk.joints.len(),
         sk.bones.len()
     );
-    println!("wrote {}", out.display());
+    out!("wrote {}", out.display());
     Ok(())
 }
 
@@ -547,7 +587,7 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
     let mut rows = Vec::new();
     let mut skeleton_rows: Vec<(String, SkeletonScore, f64)> = Vec::new();
     let (mut found, mut attachments, mut near, mut centres) = (0, 0, 0, 0);
-    println!(
+    out!(
         "{:<8} {:>6} {:>5} {:>9} {:>11} {:>11} {:>7}",
         "id", "verts", "parts", "junctions", "attachments", "near joint", "seconds"
     );
@@ -567,7 +607,7 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
         let parents: Vec<Option<usize>> = sk.parent.iter().map(|&p| usize::try_from(p).ok()).collect();
         let k = SkeletonScore::new(&rig, &sk.joints, &parents, mesh.bbox_diagonal());
         skeleton_rows.push((id.clone(), k.clone(), seconds + rig_seconds));
-        println!(
+        out!(
             "{id:<8} {:>6} {:>5} {:>9} {:>7}/{:<3} {:>7}/{:<3} {seconds:>7.2}",
             mesh.vertex_count(),
             mesh.diagnostics().components,
@@ -596,21 +636,21 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
         }));
     }
     let pct = |a: usize, b: usize| if b == 0 { 100.0 } else { 100.0 * a as f64 / b as f64 };
-    println!(
+    out!(
         "all: attachment joints found {found}/{attachments} ({:.1} %), junction centres near a joint {near}/{centres} ({:.1} %), within {} % of the diagonal",
         pct(found, attachments),
         pct(near, centres),
         100.0 * FIND_DISTANCE_REL
     );
-    println!();
-    println!(
+    out!();
+    out!(
         "{:<8} {:>7} {:>7} {:>7} {:>13} {:>13} {:>13} {:>7}",
         "skeleton", "CD-J2J", "CD-J2B", "CD-B2B", "joint recall", "precision", "attachments", "seconds"
     );
     let (mut jr, mut jn, mut pr, mut pn, mut ar, mut an) = (0, 0, 0, 0, 0, 0);
     let (mut j2j, mut j2b, mut b2b) = (0.0, 0.0, 0.0);
     for (id, k, secs) in &skeleton_rows {
-        println!(
+        out!(
             "{id:<8} {:>6.2}% {:>6.2}% {:>6.2}% {:>9}/{:<3} {:>9}/{:<3} {:>9}/{:<3} {secs:>7.2}",
             100.0 * k.cd_j2j,
             100.0 * k.cd_j2b,
@@ -633,7 +673,7 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
         (j2j, j2b, b2b) = (j2j + k.cd_j2j, j2b + k.cd_j2b, b2b + k.cd_b2b);
     }
     let m = skeleton_rows.len().max(1) as f64;
-    println!(
+    out!(
         "all: CD-J2J {:.2} %, CD-J2B {:.2} %, CD-B2B {:.2} % of the diagonal (mean over characters); joints found {jr}/{jn} ({:.1} %), predicted joints near an artist joint {pr}/{pn} ({:.1} %), attachment joints found by a joint {ar}/{an} ({:.1} %)",
         100.0 * j2j / m,
         100.0 * j2b / m,
@@ -647,7 +687,7 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
             &path,
             &json!({"characters": rows, "recall": pct(found, attachments) / 100.0, "precision": pct(near, centres) / 100.0}),
         )?;
-        println!("wrote {}", path.display());
+        out!("wrote {}", path.display());
     }
     Ok(())
 }
