@@ -11,7 +11,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 STAMP := $(VENV)/.installed
 WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
-RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml junctura.pyi
+RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml $(wildcard python/junctura/*) scripts/blender_convert.py
 
 .PHONY: all venv wheel demo test test-rust test-py bench evaluate evaluate-rig ray-seeds fit-cuts fuzz lint clean
 all: wheel

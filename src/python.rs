@@ -1,4 +1,5 @@
-//! The Python module `junctura`: the only file that uses pyo3.
+//! The native Python module `junctura._native`, re-exported by the package `junctura`
+//! (`python/junctura/__init__.py`): the only file that uses pyo3.
 //!
 //! Each function converts its numpy inputs (float32 or float64 vertices, any integer index
 //! dtype, C-contiguous or not), validates them into a [`TriMesh`], runs the core with the GIL
@@ -729,6 +730,132 @@ fn extract_junctions<'py>(
     })
 }
 
+/// The meshes of a batch and their result files, named as `junctura batch` names them.
+/// The analysis settings are checked here too, so that a batch with a bad one stops before
+/// it starts.
+#[pyfunction]
+#[pyo3(signature = (inputs, out_dir, *, format="json", blender=false, ray_count=30, cone_angle=120.0,
+                    aggregate="median", k_neighbors=20, ray_seed=0))]
+#[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
+fn batch_plan(
+    inputs: Vec<std::path::PathBuf>,
+    out_dir: std::path::PathBuf,
+    format: &str,
+    blender: bool,
+    ray_count: i64,
+    cone_angle: f64,
+    aggregate: &str,
+    k_neighbors: i64,
+    ray_seed: i64,
+) -> PyResult<Vec<(String, String)>> {
+    guarded(|| {
+        sdf_params(ray_count, cone_angle, aggregate, ray_seed)?;
+        if k_neighbors < 1 {
+            return Err(CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1").into());
+        }
+        let items = crate::batch::plan_with(&inputs, &out_dir, format.parse()?, blender)?;
+        Ok(items.into_iter().map(|i| (i.input.display().to_string(), i.output.display().to_string())).collect())
+    })
+}
+
+/// A summary row (`crate::batch::summary_row`) as a dict.
+fn row_dict<'py>(py: Python<'py>, row: &serde_json::Value) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for key in ["mesh", "result", "status", "vertices", "junctions", "joints", "seconds", "error"] {
+        match &row[key] {
+            serde_json::Value::String(s) => d.set_item(key, s)?,
+            serde_json::Value::Number(n) if key == "seconds" => d.set_item(key, n.as_f64())?,
+            serde_json::Value::Number(n) => d.set_item(key, n.as_u64())?,
+            _ => d.set_item(key, py.None())?,
+        }
+    }
+    Ok(d)
+}
+
+/// Analyses and rigs one mesh of a batch into its result file, as `junctura batch` does,
+/// and returns its summary row.
+#[pyfunction]
+#[pyo3(signature = (mesh, result, *, format="json", force=false, blender=false, blender_program=None,
+                    ray_count=30, cone_angle=120.0, aggregate="median", k_neighbors=20, ray_seed=0))]
+#[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
+fn batch_item<'py>(
+    py: Python<'py>,
+    mesh: std::path::PathBuf,
+    result: std::path::PathBuf,
+    format: &str,
+    force: bool,
+    blender: bool,
+    blender_program: Option<std::path::PathBuf>,
+    ray_count: i64,
+    cone_angle: f64,
+    aggregate: &str,
+    k_neighbors: i64,
+    ray_seed: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    guarded(|| {
+        let k = usize::try_from(k_neighbors)
+            .ok()
+            .filter(|&k| k >= 1)
+            .ok_or_else(|| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))?;
+        let params = crate::analysis::AnalyzeParams {
+            sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed)?,
+            k_neighbors: k,
+            ..crate::analysis::AnalyzeParams::new()
+        };
+        let format: crate::batch::Format = format.parse()?;
+        let item = crate::batch::Item { input: mesh, output: result };
+        let outcome = py.detach(|| {
+            let needs_blender = blender && crate::blender::is_blender_file(&item.input);
+            let found = if needs_blender { Some(crate::blender::Blender::find(blender_program.as_deref())) } else { None };
+            match found {
+                Some(Err(e)) if force || !item.output.is_file() => crate::batch::Outcome::Failed(e.to_string()),
+                Some(b) => crate::batch::run_item_with(&item, &params, format, force, b.ok().as_ref()),
+                None => crate::batch::run_item(&item, &params, format, force),
+            }
+        });
+        row_dict(py, &crate::batch::summary_row(&item, &outcome))
+    })
+}
+
+/// Writes `summary.json` and `summary.csv` into `out_dir` from summary rows, as
+/// `junctura batch` does.
+#[pyfunction]
+fn batch_summary(out_dir: std::path::PathBuf, rows: Vec<Bound<'_, PyDict>>) -> PyResult<()> {
+    use crate::batch::{Item, Outcome};
+    guarded(|| {
+        let mut parsed = Vec::with_capacity(rows.len());
+        for (k, row) in rows.iter().enumerate() {
+            let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+                row.get_item(key)?.ok_or_else(|| {
+                    CoreError::invalid(&format!("rows[{k}]"), "a dict", &format!("a summary row with {key:?}")).into()
+                })
+            };
+            let status: String = get("status")?.extract()?;
+            let outcome = match status.as_str() {
+                "done" => Outcome::Done {
+                    vertices: get("vertices")?.extract()?,
+                    junctions: get("junctions")?.extract()?,
+                    joints: get("joints")?.extract()?,
+                    seconds: get("seconds")?.extract()?,
+                },
+                "skipped" => Outcome::Skipped,
+                "failed" => Outcome::Failed(get("error")?.extract()?),
+                other => {
+                    return Err(CoreError::invalid(
+                        &format!("rows[{k}].status"),
+                        format!("{other:?}"),
+                        "\"done\", \"skipped\" or \"failed\"",
+                    )
+                    .into());
+                }
+            };
+            let item = Item { input: get("mesh")?.extract()?, output: get("result")?.extract()? };
+            parsed.push((item, outcome));
+        }
+        Ok(crate::batch::write_summary(&out_dir, &parsed)?)
+    })
+}
+
 /// Test hook, not part of the API: panics at `site` so that a test can check that a Rust
 /// panic reaches Python as `junctura.JuncturaError`. `"main"` panics on the calling thread
 /// with the GIL held, `"detach"` inside `py.detach` (the GIL released, as the analysis runs),
@@ -752,7 +879,9 @@ fn force_panic(py: Python<'_>, site: &str) -> PyResult<()> {
     })
 }
 
+/// The native module `junctura._native`; the package `junctura` re-exports its public names.
 #[pymodule]
+#[pyo3(name = "_native")]
 fn junctura(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("JuncturaError", m.py().get_type::<JuncturaError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -769,6 +898,9 @@ fn junctura(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJunction>()?;
     m.add_class::<PyPart>()?;
     m.add_class::<PySkeleton>()?;
+    m.add_function(wrap_pyfunction!(batch_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(batch_item, m)?)?;
+    m.add_function(wrap_pyfunction!(batch_summary, m)?)?;
     m.add_function(wrap_pyfunction!(force_panic, m)?)?;
     Ok(())
 }

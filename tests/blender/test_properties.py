@@ -78,9 +78,9 @@ def test_every_enum_value_is_accepted_by_the_core(installed, core, figure_arrays
 
 
 def test_enum_values_match_the_type_stub_where_it_lists_them(installed):
-    stub = ROOT / "junctura.pyi"
+    stub = ROOT / "python" / "junctura" / "_native.pyi"
     if not stub.is_file():
-        pytest.skip("no junctura.pyi in this checkout")
+        pytest.skip("no python/junctura/_native.pyi in this checkout")
     text = stub.read_text()
     props = bpy.ops.mesh.junctura_analyze.get_rna_type().properties
     for name in ("aggregate", "descriptor", "method"):

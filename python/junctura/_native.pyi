@@ -1,4 +1,4 @@
-"""junctura: a junction-aware shape descriptor for articulated meshes (Rust core).
+"""junctura._native: the Rust core of junctura, re-exported by the package `junctura`.
 
 Every function takes vertices as an (N, 3) float32 or float64 array and triangles as an
 (M, 3) array of any integer dtype, releases the GIL while it computes, and raises
@@ -302,3 +302,71 @@ def extract_junctions(
     Raises:
         JuncturaError: bad arrays or parameters.
     """
+
+def batch_plan(
+    inputs: list[str | PathLike[str]],
+    out_dir: str | PathLike[str],
+    *,
+    format: Literal["json", "npz"] = "json",
+    blender: bool = False,
+    ray_count: int = 30,
+    cone_angle: float = 120.0,
+    aggregate: Literal["median", "weighted_mean"] = "median",
+    k_neighbors: int = 20,
+    ray_seed: int = 0,
+) -> list[tuple[str, str]]:
+    """The meshes of a batch with their result files, as `junctura batch` names them.
+
+    Arguments:
+        inputs: mesh files, and folders searched for OFF, OBJ and PLY files (with
+            blender=True also glTF, GLB, FBX and .blend files).
+        out_dir: the folder of the results (`<name>.junctura.json` or `.npz`).
+        format: "json" or "npz".
+        blender: list the files read through Blender too.
+        ray_count, cone_angle, aggregate, k_neighbors, ray_seed: as in analyze(); checked here.
+    Returns:
+        [(mesh, result file)] in the order the batch runs them.
+    Raises:
+        JuncturaError: an input that does not exist, two meshes with one result file, or a
+            bad setting.
+    """
+
+def batch_item(
+    mesh: str | PathLike[str],
+    result: str | PathLike[str],
+    *,
+    format: Literal["json", "npz"] = "json",
+    force: bool = False,
+    blender: bool = False,
+    blender_program: str | PathLike[str] | None = None,
+    ray_count: int = 30,
+    cone_angle: float = 120.0,
+    aggregate: Literal["median", "weighted_mean"] = "median",
+    k_neighbors: int = 20,
+    ray_seed: int = 0,
+) -> dict[str, str | int | float | None]:
+    """Analyse and rig one mesh into its result file, as `junctura batch` does.
+
+    Arguments:
+        mesh, result: a pair from batch_plan().
+        force: analyse again when the result is there (otherwise it is skipped).
+        blender: read glTF, GLB, FBX and .blend files through Blender.
+        blender_program: a `blender` executable or a Python with bpy; None: `blender` on
+            PATH, else a python3 on PATH that can import bpy.
+    Returns:
+        The mesh's summary row: mesh, result, status ("done", "skipped" or "failed"),
+        vertices, junctions, joints, seconds (None unless done), error (None unless failed).
+        A mesh that cannot be read, converted or analysed is a "failed" row, not an exception.
+    Raises:
+        JuncturaError: a bad setting.
+    """
+
+def batch_summary(out_dir: str | PathLike[str], rows: list[dict[str, str | int | float | None]]) -> None:
+    """Write summary.json and summary.csv into out_dir from batch_item() rows, as
+    `junctura batch` does.
+
+    Raises:
+        JuncturaError: a row that is not a summary row, or a file that cannot be written.
+    """
+
+def _force_panic(site: str) -> None: ...
