@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml $(wildcard python/junctura/*) scripts/blender_convert.py
 
-.PHONY: all venv wheel demo test test-rust test-py bench evaluate evaluate-rig ray-seeds fit-cuts fuzz lint clean
+.PHONY: all venv wheel demo test test-rust test-py stubtest bench evaluate evaluate-rig ray-seeds fit-cuts fuzz lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -39,7 +39,11 @@ test-rust:
 test-py: $(WHEEL_STAMP)
 	$(PY) -m pytest -q tests/py
 
-test: test-rust test-py test-blender
+# The type stub (python/junctura/_native.pyi) against the installed module, with mypy.
+stubtest: $(WHEEL_STAMP)
+	MYPY_CACHE_DIR=target/mypy-cache $(PY) -m mypy.stubtest junctura
+
+test: test-rust test-py stubtest test-blender
 
 # The Blender demo (mk/addon.mk): builds and installs the extension into a throw-away user
 # folder, analyses a built-in articulated figure, saves demo/junctura_demo.blend and renders

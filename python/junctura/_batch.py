@@ -154,7 +154,7 @@ def batch(
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     inputs = [os.fspath(p) for p in paths]
-    settings = {
+    settings: dict[str, Any] = {
         "ray_count": ray_count,
         "cone_angle": cone_angle,
         "aggregate": aggregate,

@@ -6,17 +6,42 @@ JuncturaError (a ValueError) on bad input, naming the argument and what was wron
 """
 
 from os import PathLike
-from typing import Callable, Literal
+from collections.abc import Mapping, Sequence
+from typing import Callable, Literal, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 
+# The module's own list (pyo3 writes it), in the order the names are registered.
+__all__ = [
+    "JuncturaError",
+    "__version__",
+    "CancelToken",
+    "read_mesh",
+    "shape_radius",
+    "junction_descriptor",
+    "mesh_diagnostics",
+    "mean_curvature",
+    "mesh_saliency",
+    "analyze",
+    "extract_junctions",
+    "Analysis",
+    "Junction",
+    "Part",
+    "Skeleton",
+    "batch_plan",
+    "batch_item",
+    "batch_summary",
+    "_force_panic",
+]
+
 class JuncturaError(ValueError):
     """Bad input, a failed (or cancelled) analysis, or a bug in the Rust core (a panic,
     raised as "internal error: <message> (please report it)")."""
 
+@final
 class CancelToken:
     """A flag that stops a running analysis from another thread."""
 
@@ -97,6 +122,7 @@ def mesh_saliency(vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> npt.NDAr
         JuncturaError: bad arrays.
     """
 
+@final
 class Junction:
     """One junction: where a rigger puts a joint."""
 
@@ -132,6 +158,7 @@ class Junction:
         (indices into Analysis.parts; the same part twice when the loop does not separate
         the surface, as around a handle)."""
 
+@final
 class Part:
     """One part of the mesh cut along the handle loops."""
 
@@ -152,6 +179,7 @@ class Part:
     def junctions(self) -> npt.NDArray[np.int32]:
         """The junctions on the part's border, ascending."""
 
+@final
 class Skeleton:
     """Joints at the junctions, inner joints where a part's axis bends (elbows, knees),
     a tip at the end of every leaf part, the root at the central part; one bone per joint
@@ -184,6 +212,7 @@ class Skeleton:
     def root_part(self) -> int:
         """The part the root joint is in."""
 
+@final
 class Analysis:
     """Per-vertex fields and the junctions found from them."""
 
@@ -304,7 +333,7 @@ def extract_junctions(
     """
 
 def batch_plan(
-    inputs: list[str | PathLike[str]],
+    inputs: Sequence[str | PathLike[str]],
     out_dir: str | PathLike[str],
     *,
     format: Literal["json", "npz"] = "json",
@@ -361,7 +390,7 @@ def batch_item(
         JuncturaError: a bad setting.
     """
 
-def batch_summary(out_dir: str | PathLike[str], rows: list[dict[str, str | int | float | None]]) -> None:
+def batch_summary(out_dir: str | PathLike[str], rows: Sequence[Mapping[str, str | int | float | None]]) -> None:
     """Write summary.json and summary.csv into out_dir from batch_item() rows, as
     `junctura batch` does.
 
