@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml $(wildcard python/junctura/*) scripts/blender_convert.py
 
-.PHONY: all venv wheel demo test test-rust test-py stubtest bench evaluate evaluate-rig ray-seeds fit-cuts fuzz lint clean
+.PHONY: all venv wheel demo test test-rust test-py stubtest bench bench-batch evaluate evaluate-rig ray-seeds fit-cuts fuzz lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -53,6 +53,12 @@ demo: demo-blender
 bench: $(WHEEL_STAMP)
 	cargo bench --bench stages
 	$(PY) scripts/bench.py
+
+# Meshes per minute of batch runs over the 80 PSB models: the CLI, local processes and a
+# two-worker Dask LocalCluster (docs/benchmarks.md).
+bench-batch: $(WHEEL_STAMP)
+	cargo build --release
+	$(PY) scripts/bench_batch.py --psb $(PSB)
 
 evaluate:
 	cargo build --release

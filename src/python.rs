@@ -806,7 +806,8 @@ fn batch_item<'py>(
         let item = crate::batch::Item { input: mesh, output: result };
         let outcome = py.detach(|| {
             let needs_blender = blender && crate::blender::is_blender_file(&item.input);
-            let found = if needs_blender { Some(crate::blender::Blender::find(blender_program.as_deref())) } else { None };
+            let found =
+                if needs_blender { Some(crate::blender::Blender::find(blender_program.as_deref())) } else { None };
             match found {
                 Some(Err(e)) if force || !item.output.is_file() => crate::batch::Outcome::Failed(e.to_string()),
                 Some(b) => crate::batch::run_item_with(&item, &params, format, force, b.ok().as_ref()),

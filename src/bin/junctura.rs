@@ -10,8 +10,8 @@ use junctura::eval::{
 use junctura::junction::{ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
 use junctura::mesh::read_mesh;
-use junctura::sdf::{Aggregate, SdfParams};
 use junctura::progress_bar::{StageBar, counter};
+use junctura::sdf::{Aggregate, SdfParams};
 use junctura::{JuncturaError, TriMesh, progress::Silent};
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -280,7 +280,11 @@ fn print_summary(s: &serde_json::Value) {
     let d = &s["diagnostics"];
     out!(
         "  mesh: {} components, {} flipped, {} boundary edges, {} non-manifold edges, {} degenerate faces",
-        d["components"], d["flipped_components"], d["boundary_edges"], d["non_manifold_edges"], d["degenerate_faces"]
+        d["components"],
+        d["flipped_components"],
+        d["boundary_edges"],
+        d["non_manifold_edges"],
+        d["degenerate_faces"]
     );
     let t = &s["seconds"];
     out!(
@@ -453,7 +457,9 @@ fn evaluate(
         if noise > 0.0 && noise_seed != NOISE_SEED { format!(" noise_seed={noise_seed}") } else { String::new() };
     out!(
         "descriptor={descriptor} method={method} noise={noise}{noise_seed_shown} ray_count={} ray_seed={} k_neighbors={}",
-        a.ray_count, a.ray_seed, a.k_neighbors
+        a.ray_count,
+        a.ray_seed,
+        a.k_neighbors
     );
     out!("{table}");
     if human {
@@ -589,7 +595,13 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
     let (mut found, mut attachments, mut near, mut centres) = (0, 0, 0, 0);
     out!(
         "{:<8} {:>6} {:>5} {:>9} {:>11} {:>11} {:>7}",
-        "id", "verts", "parts", "junctions", "attachments", "near joint", "seconds"
+        "id",
+        "verts",
+        "parts",
+        "junctions",
+        "attachments",
+        "near joint",
+        "seconds"
     );
     for (id, mesh_path, rig_path) in rigged_characters(dir)? {
         let (v, t) = read_mesh(&mesh_path)?;
@@ -645,7 +657,14 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
     out!();
     out!(
         "{:<8} {:>7} {:>7} {:>7} {:>13} {:>13} {:>13} {:>7}",
-        "skeleton", "CD-J2J", "CD-J2B", "CD-B2B", "joint recall", "precision", "attachments", "seconds"
+        "skeleton",
+        "CD-J2J",
+        "CD-J2B",
+        "CD-B2B",
+        "joint recall",
+        "precision",
+        "attachments",
+        "seconds"
     );
     let (mut jr, mut jn, mut pr, mut pn, mut ar, mut an) = (0, 0, 0, 0, 0, 0);
     let (mut j2j, mut j2b, mut b2b) = (0.0, 0.0, 0.0);
