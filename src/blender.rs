@@ -118,7 +118,9 @@ impl Blender {
         let err = |reason: String| JuncturaError::Io { path: input.display().to_string(), reason };
         let dir = ply.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
         std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
-        let script = dir.join(format!(".junctura_blender_convert-{}.py", std::process::id()));
+        // Beside the PLY and named after it: conversions running side by side each have their own.
+        let stem = ply.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let script = dir.join(format!(".{stem}.blender_convert.py"));
         std::fs::write(&script, SCRIPT).map_err(|e| err(e.to_string()))?;
         let mut cmd = Command::new(&self.program);
         match self.kind {
