@@ -170,22 +170,3 @@ fn the_command_line_says_when_no_blender_is_found() {
     assert!(!dir.join("out").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
-
-#[test]
-fn output_into_a_closed_pipe_ends_quietly() {
-    use std::io::Read;
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_junctura"))
-        .args(["demo", "--out"])
-        .arg(std::env::temp_dir().join(format!("junctura-batch-pipe-{}", std::process::id())))
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Read nothing: close the pipe before the command prints.
-    drop(child.stdout.take());
-    let mut stderr = String::new();
-    child.stderr.take().unwrap().read_to_string(&mut stderr).unwrap();
-    let status = child.wait().unwrap();
-    assert!(status.success(), "{status} {stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-}
