@@ -28,7 +28,9 @@ pub struct StageBar(ProgressBar);
 impl StageBar {
     /// A bar at 0 %.
     pub fn new() -> Self {
-        StageBar(bar(1000, "{bar:40} {percent:>3}% {msg}, {elapsed} elapsed"))
+        let bar = bar(1000, "{bar:40} {percent:>3}% {msg}, {elapsed} elapsed");
+        bar.set_message("starting");
+        StageBar(bar)
     }
 
     /// Removes the bar from the terminal.
