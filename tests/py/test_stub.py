@@ -37,8 +37,8 @@ def test_every_public_name_is_in_the_stub_and_back():
 
 def test_the_package_reexports_the_native_names():
     _, classes = stub_functions()
-    batch_helpers = {"batch_plan", "batch_item", "batch_summary"}
-    native_public = {n for n in dir(native) if not n.startswith("_")} - batch_helpers
+    batch_bindings = {"batch_plan", "batch_item", "batch_summary"}
+    native_public = {n for n in dir(native) if not n.startswith("_")} - batch_bindings
     assert set(junctura.__all__) == native_public | {"__version__", "batch", "BatchRecord"}
     for name in native_public | {"__version__", "_force_panic"}:
         assert getattr(junctura, name) is getattr(native, name), name
