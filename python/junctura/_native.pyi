@@ -1,4 +1,4 @@
-"""junctura: a junction-aware shape descriptor for articulated meshes (Rust core).
+"""junctura._native: the Rust core of junctura, re-exported by the package `junctura`.
 
 Every function takes vertices as an (N, 3) float32 or float64 array and triangles as an
 (M, 3) array of any integer dtype, releases the GIL while it computes, and raises
@@ -6,17 +6,42 @@ JuncturaError (a ValueError) on bad input, naming the argument and what was wron
 """
 
 from os import PathLike
-from typing import Callable, Literal
+from collections.abc import Mapping, Sequence
+from typing import Callable, Literal, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 
+# The module's own list (pyo3 writes it), in the order the names are registered.
+__all__ = [
+    "JuncturaError",
+    "__version__",
+    "CancelToken",
+    "read_mesh",
+    "shape_radius",
+    "junction_descriptor",
+    "mesh_diagnostics",
+    "mean_curvature",
+    "mesh_saliency",
+    "analyze",
+    "extract_junctions",
+    "Analysis",
+    "Junction",
+    "Part",
+    "Skeleton",
+    "batch_plan",
+    "batch_item",
+    "batch_summary",
+    "_force_panic",
+]
+
 class JuncturaError(ValueError):
     """Bad input, a failed (or cancelled) analysis, or a bug in the Rust core (a panic,
     raised as "internal error: <message> (please report it)")."""
 
+@final
 class CancelToken:
     """A flag that stops a running analysis from another thread."""
 
@@ -97,6 +122,7 @@ def mesh_saliency(vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> npt.NDAr
         JuncturaError: bad arrays.
     """
 
+@final
 class Junction:
     """One junction: where a rigger puts a joint."""
 
@@ -132,6 +158,7 @@ class Junction:
         (indices into Analysis.parts; the same part twice when the loop does not separate
         the surface, as around a handle)."""
 
+@final
 class Part:
     """One part of the mesh cut along the handle loops."""
 
@@ -152,6 +179,7 @@ class Part:
     def junctions(self) -> npt.NDArray[np.int32]:
         """The junctions on the part's border, ascending."""
 
+@final
 class Skeleton:
     """Joints at the junctions, inner joints where a part's axis bends (elbows, knees),
     a tip at the end of every leaf part, the root at the central part; one bone per joint
@@ -184,6 +212,7 @@ class Skeleton:
     def root_part(self) -> int:
         """The part the root joint is in."""
 
+@final
 class Analysis:
     """Per-vertex fields and the junctions found from them."""
 
@@ -302,3 +331,71 @@ def extract_junctions(
     Raises:
         JuncturaError: bad arrays or parameters.
     """
+
+def batch_plan(
+    inputs: Sequence[str | PathLike[str]],
+    out_dir: str | PathLike[str],
+    *,
+    format: Literal["json", "npz"] = "json",
+    blender: bool = False,
+    ray_count: int = 30,
+    cone_angle: float = 120.0,
+    aggregate: Literal["median", "weighted_mean"] = "median",
+    k_neighbors: int = 20,
+    ray_seed: int = 0,
+) -> list[tuple[str, str]]:
+    """The meshes of a batch with their result files, as `junctura batch` names them.
+
+    Arguments:
+        inputs: mesh files, and folders searched for OFF, OBJ and PLY files (with
+            blender=True also glTF, GLB, FBX and .blend files).
+        out_dir: the folder of the results (`<name>.junctura.json` or `.npz`).
+        format: "json" or "npz".
+        blender: list the files read through Blender too.
+        ray_count, cone_angle, aggregate, k_neighbors, ray_seed: as in analyze(); checked here.
+    Returns:
+        [(mesh, result file)] in the order the batch runs them.
+    Raises:
+        JuncturaError: an input that does not exist, two meshes with one result file, or a
+            bad setting.
+    """
+
+def batch_item(
+    mesh: str | PathLike[str],
+    result: str | PathLike[str],
+    *,
+    format: Literal["json", "npz"] = "json",
+    force: bool = False,
+    blender: bool = False,
+    blender_program: str | PathLike[str] | None = None,
+    ray_count: int = 30,
+    cone_angle: float = 120.0,
+    aggregate: Literal["median", "weighted_mean"] = "median",
+    k_neighbors: int = 20,
+    ray_seed: int = 0,
+) -> dict[str, str | int | float | None]:
+    """Analyse and rig one mesh into its result file, as `junctura batch` does.
+
+    Arguments:
+        mesh, result: a pair from batch_plan().
+        force: analyse again when the result is there (otherwise it is skipped).
+        blender: read glTF, GLB, FBX and .blend files through Blender.
+        blender_program: a `blender` executable or a Python with bpy; None: `blender` on
+            PATH, else a python3 on PATH that can import bpy.
+    Returns:
+        The mesh's summary row: mesh, result, status ("done", "skipped" or "failed"),
+        vertices, junctions, joints, seconds (None unless done), error (None unless failed).
+        A mesh that cannot be read, converted or analysed is a "failed" row, not an exception.
+    Raises:
+        JuncturaError: a bad setting.
+    """
+
+def batch_summary(out_dir: str | PathLike[str], rows: Sequence[Mapping[str, str | int | float | None]]) -> None:
+    """Write summary.json and summary.csv into out_dir from batch_item() rows, as
+    `junctura batch` does.
+
+    Raises:
+        JuncturaError: a row that is not a summary row, or a file that cannot be written.
+    """
+
+def _force_panic(site: str) -> None: ...
