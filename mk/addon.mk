@@ -28,7 +28,7 @@ BPY_VENVS := .venv-bpy45 .venv-bpy42
 CROSS_WHEEL_DIR := target/wheels-cross
 CROSS_TARGETS := x86_64-pc-windows-gnu aarch64-apple-darwin x86_64-apple-darwin
 
-.PHONY: addon addon-all wheels-cross test-blender test-blender-5.0 test-blender-4.5 test-blender-4.2 demo-blender bench-blender clean-bpy-venvs
+.PHONY: cli addon addon-all wheels-cross test-blender test-blender-5.0 test-blender-4.5 test-blender-4.2 demo-blender bench-blender clean-bpy-venvs
 
 addon: wheel
 	$(PY) scripts/build_addon.py --wheels $(ADDON_WHEELS) --output-dir dist
@@ -51,15 +51,19 @@ addon-all: wheel wheels-cross
 
 BLENDER_TESTS = JUNCTURA_ADDON_ZIP=$(ADDON_ZIP) $(1)/bin/python -m pytest -q tests/blender
 
+# The command-line tool the Blender-mode batch tests run, built from the current sources.
+cli:
+	cargo build --release --bin junctura
+
 test-blender: test-blender-5.0 test-blender-4.5 test-blender-4.2
 
-test-blender-5.0: addon
+test-blender-5.0: addon cli
 	$(call BLENDER_TESTS,$(VENV))
 
-test-blender-4.5: addon .venv-bpy45/.installed
+test-blender-4.5: addon cli .venv-bpy45/.installed
 	$(call BLENDER_TESTS,.venv-bpy45)
 
-test-blender-4.2: addon .venv-bpy42/.installed
+test-blender-4.2: addon cli .venv-bpy42/.installed
 	$(call BLENDER_TESTS,.venv-bpy42)
 
 demo-blender: addon

@@ -32,6 +32,8 @@ pub const BEND_TOLERANCE: f32 = 0.5;
 pub const MIN_BEND_DEGREES: f32 = 20.0;
 /// The axis bands' width, in radii of the junction the part is entered by.
 const BAND_WIDTH: f32 = 0.5;
+/// Inner joints closer than this many junction radii to the next are one.
+const BEND_GAP: f32 = 1.0;
 /// A tip joint lies this many radii of the part's junction inside the part's end.
 const TIP_INSET: f32 = 1.0;
 /// Smoothing passes over a part's axis before its bends are looked for.
@@ -524,7 +526,7 @@ pub fn build_skeleton(
         pts.push(end);
         let pts = smoothed(&pts, AXIS_SMOOTHING);
         let kept = simplify(&pts, BEND_TOLERANCE * e.radius);
-        let inner = bends(&pts, &kept, e.radius);
+        let inner = bends(&pts, &kept, BEND_GAP * e.radius);
         let stem = sk.names[e.joint as usize].clone();
         let mut chain = vec![e.joint];
         for (m, b) in inner.into_iter().enumerate() {
