@@ -4,8 +4,8 @@ use clap::{Parser, Subcommand};
 use junctura::analysis::{AnalyzeParams, Denoise, DescriptorKind, analyze as analyze_mesh};
 use junctura::descriptor::junction_descriptor;
 use junctura::eval::{
-    FIND_DISTANCE_REL, JunctionRigScore, LoopsFile, ModelLoops, ModelTruth, Psb, Rig, SkeletonScore, Table,
-    human_agreement, rigged_characters, score_loops_file,
+    FIND_DISTANCE_REL, InvarianceTable, JunctionRigScore, LoopsFile, ModelLoops, ModelTruth, Psb, Rig, SkeletonScore,
+    Table, Variant, human_agreement, model_invariance, rigged_characters, score_loops_file,
 };
 use junctura::junction::{ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
@@ -176,6 +176,31 @@ enum Command {
         #[command(flatten)]
         args: AnalysisArgs,
     },
+    /// Remesh, rescale and perturbation invariance on a PSB-like folder: every model
+    /// analysed as it is and as variants of the same shape (subdivided once, decimated to
+    /// half its faces, scaled by 1e-3 and 1e3, perturbed by 1e-6 of the diagonal); each
+    /// variant's loops scored against the original's loops taken as cuts (EVALUATION.md's
+    /// matching), F1 per category and variant, and the models whose junction count changed.
+    EvaluateInvariance {
+        /// The folder (models.tsv, off/), e.g. ../shared/psb.
+        #[arg(long)]
+        psb: PathBuf,
+        /// Categories to run (all when omitted), e.g. --categories Teddy Ant.
+        #[arg(long, num_args = 1..)]
+        categories: Vec<String>,
+        /// Model ids to run (all of the categories when omitted), e.g. --models 1 81 161.
+        #[arg(long, num_args = 1..)]
+        models: Vec<u32>,
+        /// Variants: subdivided, subdivided-N (N in 1..=4), decimated, scaled-F (F > 0),
+        /// perturbed.
+        #[arg(long, num_args = 1.., default_values_t = Variant::DEFAULT.map(|v| v.to_string()))]
+        variants: Vec<String>,
+        /// Write the table and the per-model scores as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        #[command(flatten)]
+        args: AnalysisArgs,
+    },
     /// Score an existing loops.json against a PSB-like folder.
     Score {
         /// The loops file.
@@ -322,6 +347,9 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             )?;
         }
         Command::EvaluateRig { rigs, json, args } => evaluate_rig(&rigs, json, &args)?,
+        Command::EvaluateInvariance { psb, categories, models, variants, json, args } => {
+            evaluate_invariance(&psb, &categories, &models, &variants, json, &args)?;
+        }
         Command::Rig { mesh, out, root_part, args } => rig(&mesh, &out, root_part, &args)?,
         Command::Batch { inputs, out, workers, format, force, args } => {
             batch(&inputs, &out, workers, &format, force, &args)?;
@@ -647,6 +675,61 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
             &path,
             &json!({"characters": rows, "recall": pct(found, attachments) / 100.0, "precision": pct(near, centres) / 100.0}),
         )?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// `evaluate-invariance`: each model's junctions against those of its remeshed, rescaled and
+/// perturbed copies.
+fn evaluate_invariance(
+    psb_dir: &std::path::Path,
+    categories: &[String],
+    ids: &[u32],
+    variants: &[String],
+    json_out: Option<PathBuf>,
+    a: &AnalysisArgs,
+) -> Result<(), JuncturaError> {
+    let psb = Psb::open(psb_dir)?;
+    let variants: Vec<Variant> = variants.iter().map(|v| v.parse()).collect::<Result<_, _>>()?;
+    let params = AnalyzeParams { sdf: a.sdf_params()?, k_neighbors: a.k_neighbors, ..AnalyzeParams::new() };
+    let entries: Vec<_> =
+        psb.select(categories)?.into_iter().filter(|e| ids.is_empty() || ids.contains(&e.id)).collect();
+    if let Some(missing) = ids.iter().find(|id| !entries.iter().any(|e| e.id == **id)) {
+        return Err(JuncturaError::invalid("models", missing, "ids of models.tsv (in the categories asked)"));
+    }
+    let mut models = Vec::with_capacity(entries.len());
+    for entry in entries {
+        let model = psb.load(entry.id)?;
+        let m = model_invariance(
+            entry.id,
+            &entry.category,
+            &model.vertices,
+            &model.triangles,
+            &variants,
+            &params,
+            &Silent,
+        )?;
+        let cells: Vec<String> = m
+            .variants
+            .iter()
+            .map(|v| format!("{} {}/{}/{} ({} faces)", v.variant, v.score.matched, m.loops, v.score.loops, v.faces))
+            .collect();
+        eprintln!(
+            "{:>4} {:<10} loops {:>2}  {:.2}s  matched/original/variant: {}",
+            m.id,
+            m.category,
+            m.loops,
+            m.seconds,
+            cells.join(", ")
+        );
+        models.push(m);
+    }
+    let table = InvarianceTable::new(&models, &psb.categories());
+    println!("ray_count={} ray_seed={} k_neighbors={}", a.ray_count, a.ray_seed, a.k_neighbors);
+    println!("{table}");
+    if let Some(path) = json_out {
+        write_json(&path, &json!({"table": table.to_json(), "models": models}))?;
         println!("wrote {}", path.display());
     }
     Ok(())

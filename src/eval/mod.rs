@@ -60,6 +60,8 @@ mod agreement;
 mod benchmark;
 mod cuts;
 mod human;
+#[cfg(feature = "invariance")]
+mod invariance;
 mod loops_json;
 mod matching;
 mod psb;
@@ -68,11 +70,15 @@ mod sampling;
 mod score;
 mod table;
 mod truth;
+#[cfg(feature = "invariance")]
+mod variants;
 
 pub use agreement::{loop_agreement, loop_agreement_f1};
 pub use benchmark::{human_agreement, human_agreement_models, score_loops_file};
 pub use cuts::{Cut, CutExtractor, MIN_CUT_LENGTH_REL};
 pub use human::human_agreement_model;
+#[cfg(feature = "invariance")]
+pub use invariance::{InvarianceTable, Loops, ModelInvariance, VariantScore, junction_loops, model_invariance};
 pub use loops_json::{LoopsFile, ModelLoops};
 pub use matching::{
     BRUTE_FORCE_MAX, MatchedPair, PointSet, bounded_symmetric_mean_distance, distance_matrix, greedy_match,
@@ -84,3 +90,7 @@ pub use sampling::{SAMPLE_SPACING_REL, bbox_diagonal, resample_loop};
 pub use score::{ModelScore, SegmentationScore, score_segmentation};
 pub use table::{ALL_KEY, CategoryRow, Table};
 pub use truth::{ModelTruth, SegmentationCuts};
+#[cfg(feature = "invariance")]
+pub use variants::{
+    DECIMATION_MAX_ERROR, DECIMATION_RATIO, PERTURBATION_REL, PERTURBATION_SEED, Variant, decimate, perturb, subdivide,
+};
