@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml junctura.pyi
 
-.PHONY: all venv wheel demo test test-rust test-py bench evaluate evaluate-rig ray-seeds fit-cuts fuzz lint clean
+.PHONY: all venv wheel demo test test-rust test-py bench evaluate evaluate-rig evaluate-invariance ray-seeds fit-cuts fuzz lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -61,6 +61,13 @@ evaluate-rig: addon
 	cargo build --release
 	./target/release/junctura evaluate-rig --rigs $(RIGS)
 	$(PY) scripts/rigify_fit_eval.py --rigs $(RIGS) --zip $(ADDON_ZIP)
+
+# Remesh, rescale and perturbation invariance on a PSB folder (docs/invariance.md): every
+# model against its copies subdivided once, decimated to half, scaled by 1e-3 and 1e3 and
+# perturbed by 1e-6 of the diagonal.
+evaluate-invariance:
+	cargo build --release
+	./target/release/junctura evaluate-invariance --psb $(PSB) --json target/invariance.json
 
 # The default row for ray seeds 0-7: how much of each category's F1 is ray noise.
 ray-seeds:

@@ -18,6 +18,7 @@ mod orientation;
 pub mod parts;
 mod prepare;
 pub mod refine;
+pub mod resolution;
 mod topology;
 mod weld;
 
