@@ -300,17 +300,11 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
     // build, which hardly runs in parallel, leaves the other threads idle.
     let t0 = Instant::now();
     let junction_kind = params.descriptor == DescriptorKind::Junction;
-    // junctura's descriptor averages over more neighbours on a dense mesh
-    // ([`crate::mesh::resolution`]); the paper's takes `k_neighbors` as given.
-    let walk_k = match params.extract.method {
-        Method::Junctura => crate::mesh::resolution::walk_count(params.k_neighbors, work.vertex_count()),
-        Method::Paper => params.k_neighbors,
-    };
     let (ctx, graph) = rayon::join(
         || SdfContext::new(mesh),
         || {
             let t = Instant::now();
-            junction_kind.then(|| KnnGraph::new(work.vertices(), walk_k).map(|g| (g, t.elapsed())))
+            junction_kind.then(|| KnnGraph::new(work.vertices(), params.k_neighbors).map(|g| (g, t.elapsed())))
         },
     );
     timings.push(("bvh", t0.elapsed().as_secs_f64()));

@@ -91,21 +91,19 @@ pub fn smooth_on_mesh(mesh: &TriMesh, values: &[f32], passes: usize) -> Vec<f32>
     a
 }
 
-/// log f smoothed on the mesh graph ([`SMOOTH_PASSES`] passes, more on a dense mesh:
-/// [`crate::mesh::resolution::walk_count`]).
+/// log f smoothed on the mesh graph ([`SMOOTH_PASSES`] passes).
 pub fn smoothed_log_radius(mesh: &TriMesh, shape_radius: &[f32]) -> Vec<f32> {
     let logs: Vec<f32> = shape_radius.iter().map(|&f| f.max(f32::MIN_POSITIVE).ln()).collect();
-    smooth_on_mesh(mesh, &logs, crate::mesh::resolution::walk_count(SMOOTH_PASSES, mesh.vertex_count()))
+    smooth_on_mesh(mesh, &logs, SMOOTH_PASSES)
 }
 
-/// junctura's descriptor: [JASD] Eq. (2) on the smoothed log shape radius (dimensionless), over
-/// `k_neighbors` neighbours (more on a dense mesh: [`crate::mesh::resolution::walk_count`]).
+/// junctura's descriptor: [JASD] Eq. (2) on the smoothed log shape radius (dimensionless).
 ///
 /// # Errors
 /// Those of [`KnnGraph::new`].
 pub fn junctura_descriptor(mesh: &TriMesh, shape_radius: &[f32], k_neighbors: usize) -> Result<Vec<f32>> {
     let g = smoothed_log_radius(mesh, shape_radius);
-    let graph = KnnGraph::new(mesh.vertices(), crate::mesh::resolution::walk_count(k_neighbors, mesh.vertex_count()))?;
+    let graph = KnnGraph::new(mesh.vertices(), k_neighbors)?;
     Ok(junctura_descriptor_with(&graph, &g))
 }
 

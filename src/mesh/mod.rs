@@ -18,7 +18,6 @@ mod orientation;
 pub mod parts;
 mod prepare;
 pub mod refine;
-pub mod resolution;
 mod topology;
 mod weld;
 
