@@ -105,7 +105,7 @@ pub fn model_invariance(
     let seconds = t0.elapsed().as_secs_f64();
     let mut scores = Vec::with_capacity(variants.len());
     for variant in variants {
-        let (v, t, scale) = variant.apply(vertices, triangles)?;
+        let ((v, t), scale) = variant.apply(vertices, triangles)?;
         let faces = t.len();
         let t0 = Instant::now();
         let loops = junction_loops(v, t, params, monitor)?;

@@ -20,6 +20,7 @@
 use crate::TriMesh;
 use crate::error::{JuncturaError, Result};
 use crate::junction::Rng;
+use crate::shapes::Shape;
 use glam::Vec3;
 use std::fmt;
 use std::str::FromStr;
@@ -66,25 +67,19 @@ impl Variant {
     /// # Examples
     /// ```
     /// use junctura::eval::Variant;
-    /// let (v, t) = junctura::shapes::icosphere(1.0, 2, [0.0; 3]);
-    /// let (sv, st, scale) = Variant::Subdivided(1).apply(&v, &t).unwrap();
+    /// let (v, t) = junctura::shapes::icosphere(1.0, 4, [0.0; 3]);
+    /// let ((sv, st), scale) = Variant::Subdivided(1).apply(&v, &t).unwrap();
     /// assert_eq!((st.len(), scale), (4 * t.len(), 1.0));
     /// assert_eq!(&sv[..v.len()], &v[..]);
-    /// let (_, dt, _) = Variant::Decimated.apply(&v, &t).unwrap();
+    /// let ((_, dt), _) = Variant::Decimated.apply(&v, &t).unwrap();
     /// assert!(dt.len() <= t.len() / 2 + 8 && dt.len() >= t.len() / 3, "{}", dt.len());
     /// ```
-    pub fn apply(&self, vertices: &[[f32; 3]], triangles: &[[u32; 3]]) -> Result<(Vec<[f32; 3]>, Vec<[u32; 3]>, f32)> {
+    pub fn apply(&self, vertices: &[[f32; 3]], triangles: &[[u32; 3]]) -> Result<(Shape, f32)> {
         Ok(match *self {
-            Variant::Subdivided(levels) => {
-                let (v, t) = subdivide(vertices, triangles, levels)?;
-                (v, t, 1.0)
-            }
-            Variant::Decimated => {
-                let (v, t) = decimate(vertices, triangles, DECIMATION_RATIO);
-                (v, t, 1.0)
-            }
-            Variant::Scaled(s) => (vertices.iter().map(|p| p.map(|c| c * s)).collect(), triangles.to_vec(), s),
-            Variant::Perturbed => (perturb(vertices, PERTURBATION_REL, PERTURBATION_SEED), triangles.to_vec(), 1.0),
+            Variant::Subdivided(levels) => (subdivide(vertices, triangles, levels)?, 1.0),
+            Variant::Decimated => (decimate(vertices, triangles, DECIMATION_RATIO), 1.0),
+            Variant::Scaled(s) => ((vertices.iter().map(|p| p.map(|c| c * s)).collect(), triangles.to_vec()), s),
+            Variant::Perturbed => ((perturb(vertices, PERTURBATION_REL, PERTURBATION_SEED), triangles.to_vec()), 1.0),
         })
     }
 }
@@ -143,7 +138,7 @@ impl FromStr for Variant {
 ///
 /// # Errors
 /// Those of [`TriMesh::new`].
-pub fn subdivide(vertices: &[[f32; 3]], triangles: &[[u32; 3]], levels: u32) -> Result<(Vec<[f32; 3]>, Vec<[u32; 3]>)> {
+pub fn subdivide(vertices: &[[f32; 3]], triangles: &[[u32; 3]], levels: u32) -> Result<Shape> {
     let mut mesh = TriMesh::new(vertices.to_vec(), triangles.to_vec())?;
     for _ in 0..levels {
         match crate::mesh::refine::refine(&mesh, mesh.vertex_count() + 1)? {
@@ -156,7 +151,7 @@ pub fn subdivide(vertices: &[[f32; 3]], triangles: &[[u32; 3]], levels: u32) -> 
 
 /// The mesh decimated by quadric edge collapses to about `ratio` of its faces, within
 /// [`DECIMATION_MAX_ERROR`] of its extent; the vertices no face uses are dropped.
-pub fn decimate(vertices: &[[f32; 3]], triangles: &[[u32; 3]], ratio: f32) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+pub fn decimate(vertices: &[[f32; 3]], triangles: &[[u32; 3]], ratio: f32) -> Shape {
     let indices: Vec<u32> = triangles.iter().flatten().copied().collect();
     let target = 3 * ((triangles.len() as f32 * ratio.clamp(0.0, 1.0)).round() as usize);
     let kept = meshopt::simplify_decoder(
