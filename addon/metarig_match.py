@@ -6,7 +6,8 @@ Rigify's convention; glTF and FBX imports arrive so):
 
 - HUMAN: the torso is the part with at least five chains leaving it; the head's chain
   leaves highest and points up, the legs' two leave lowest and point down, the arms are
-  the two left with the largest sideways reach; left is +X (Rigify's `.L`).
+  the two left that are most nearly each other's mirror image across the middle (else
+  the two with the largest sideways reach); left is +X (Rigify's `.L`).
 - QUADRUPED: the torso has at least five chains (four legs and a head; a tail if there
   is one); the legs are the four that point down, front and back by Y (the head is at -Y),
   the head is the chain left that leaves farthest forward, a tail the one farthest back.
@@ -22,6 +23,9 @@ scaled to the character.
 import numpy as np
 
 UP = np.array([0.0, 0.0, 1.0])
+# Two chains are a pair of arms when their starts and tips, one mirrored across the
+# middle, lie within this share of their reach of each other.
+MIRROR_TOLERANCE = 1.0
 FORWARD = np.array([0.0, -1.0, 0.0])
 
 
@@ -116,9 +120,45 @@ def _classify_human(chains, joints, centre):
     _sides(found, "leg", downs, starts)
     for k in downs:
         left.remove(k)
-    arms = sorted(left, key=lambda k: -abs(starts[k][0] - centre[0]))[:2]
+    arms = _mirror_pair(left, chains, joints, centre)
+    if arms is None:
+        arms = sorted(left, key=lambda k: -abs(starts[k][0] - centre[0]))[:2]
     _sides(found, "arm", arms, starts)
     return found
+
+
+def _mirror_pair(candidates, chains, joints, centre):
+    """The two chains, one on each side of the centre's X, that are most nearly each
+    other's mirror image (start and tip mirrored across X = centre, over the reach of
+    the longer), with a sideways reach of their own; None without such a pair. A tail, a
+    weapon or a piece on one side has no twin on the other."""
+    def mirrored(p):
+        q = np.array(p, dtype=np.float64)
+        q[0] = 2.0 * centre[0] - q[0]
+        return q
+
+    def reach(k):
+        return float(np.linalg.norm(joints[chains[k][-1]] - joints[chains[k][0]]))
+
+    best = None
+    for a in candidates:
+        for b in candidates:
+            sa, sb = joints[chains[a][0]], joints[chains[b][0]]
+            if not (sa[0] > centre[0] > sb[0]):
+                continue
+            ta, tb = joints[chains[a][-1]], joints[chains[b][-1]]
+            scale = max(reach(a), reach(b), 1e-12)
+            cost = (np.linalg.norm(sa - mirrored(sb)) + np.linalg.norm(ta - mirrored(tb))) / scale
+            # Both must leave sideways: their starts at least a tenth of their reach off the
+            # middle (a neck or a tail sits on it).
+            off = min(sa[0] - centre[0], centre[0] - sb[0]) / scale
+            if off < 0.1:
+                continue
+            if best is None or cost < best[0]:
+                best = (cost, a, b)
+    if best is None or best[0] > MIRROR_TOLERANCE:
+        return None
+    return [best[1], best[2]]
 
 
 def _sides(found, name, pair, starts):
