@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml $(wildcard python/junctura/*) scripts/blender_convert.py
 
-.PHONY: all venv wheel demo test test-rust test-py stubtest bench bench-batch evaluate evaluate-rig ray-seeds fit-cuts fuzz lint clean
+.PHONY: all venv wheel demo test test-rust test-py stubtest bench bench-batch evaluate evaluate-rig ray-seeds fit-cuts cross-validate fuzz lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -88,6 +88,21 @@ fit-cuts:
 	$(FIT_VENV)/bin/pip install --quiet -r requirements-fit.txt
 	cargo run --release --example cut_candidates -- $(PSB) target/cut_candidates.jsonl
 	$(FIT_VENV)/bin/python scripts/fit_cut_model.py target/cut_candidates.jsonl --out src/junction/cut_model.rs
+
+# The cut classifier cross-validated by model (docs/evaluation.md): the PSB models in CV_FOLDS
+# folds (stratified by category, seed CV_SEED); each fold's models are run by `junctura
+# evaluate --models ... --cut-model` with trees fitted, as fit-cuts fits them, on the other
+# folds' candidates only; the merged loops are scored and printed beside the in-sample and
+# human rows. Reuses target/cut_candidates.jsonl when it is there (delete it after a change
+# to the candidates); the compiled classifier is not touched.
+CV_FOLDS ?= 5
+CV_SEED ?= 0
+cross-validate:
+	test -x $(FIT_VENV)/bin/python || $(PYTHON) -m venv $(FIT_VENV)
+	$(FIT_VENV)/bin/pip install --quiet -r requirements-fit.txt
+	cargo build --release
+	test -f target/cut_candidates.jsonl || cargo run --release --example cut_candidates -- $(PSB) target/cut_candidates.jsonl
+	$(FIT_VENV)/bin/python scripts/cross_validate.py target/cut_candidates.jsonl --psb $(PSB) --folds $(CV_FOLDS) --seed $(CV_SEED)
 
 # The pipeline fuzzer (libFuzzer through cargo fuzz, on the stable toolchain) for a fixed
 # time, FUZZ_SECONDS (default 600), in FUZZ_JOBS processes (default 2); prints the

@@ -11,9 +11,11 @@ every candidate but the skeleton steps, which the method scores by a rule (the d
 `step_score`; `STEP_SCORE` in `src/junction/improved.rs`). Printed: an approximate F1 per category (distinct cuts matched,
 no one-to-one conflicts) for the fitted model, and leave-one-category-out, where each
 category is scored by a model fitted on the seven others, the check that the classifier
-does not learn categories. Output: `src/junction/cut_model.rs`.
+does not learn categories. Output: `src/junction/cut_model.rs`, and with `--json` the same
+trees as JSON (`{"base", "nodes": [[feature, threshold, left, right, value], ...], "roots"}`),
+which `junctura evaluate --cut-model` reads in place of the compiled classifier.
 
-    python scripts/fit_cut_model.py candidates.jsonl --out src/junction/cut_model.rs
+    python scripts/fit_cut_model.py candidates.jsonl --out src/junction/cut_model.rs [--json model.json]
 """
 
 from __future__ import annotations
@@ -116,8 +118,11 @@ def row(name: str, scores: dict[str, float]) -> str:
     return f"| {name} | {cells} |"
 
 
-def rust(model: GradientBoostingRegressor, source: Path) -> str:
-    nodes: list[str] = []
+def trees(model: GradientBoostingRegressor) -> tuple[float, list[tuple], list[int]]:
+    """The fitted trees in the layout of `cut_model.rs`: the base, the nodes (feature, threshold,
+    left, right, leaf value with the learning rate; a feature of -1 marks a leaf) and the
+    tree roots. Numbers are the decimal text the Rust file gets."""
+    nodes: list[tuple] = []
     roots: list[int] = []
     lr = model.learning_rate
     for est in model.estimators_[:, 0]:
@@ -126,13 +131,28 @@ def rust(model: GradientBoostingRegressor, source: Path) -> str:
         roots.append(base)
         for i in range(t.node_count):
             if t.children_left[i] < 0:
-                nodes.append(f"    ({-1}, 0.0, 0, 0, {lr * t.value[i][0][0]:.7e}),")
+                nodes.append((-1, "0.0", 0, 0, f"{lr * t.value[i][0][0]:.7e}"))
             else:
                 nodes.append(
-                    f"    ({t.feature[i]}, {np.float32(t.threshold[i])}, {base + t.children_left[i]}, "
-                    f"{base + t.children_right[i]}, 0.0),"
+                    (int(t.feature[i]), str(np.float32(t.threshold[i])), base + int(t.children_left[i]),
+                     base + int(t.children_right[i]), "0.0")
                 )
-    init = float(model.init_.constant_[0][0])
+    return float(model.init_.constant_[0][0]), nodes, roots
+
+
+def as_json(model: GradientBoostingRegressor) -> str:
+    """The trees as the JSON `junctura evaluate --cut-model` reads: the numbers are those of the
+    Rust file, each rounded to f32 as the Rust compiler rounds them."""
+    init, nodes, roots = trees(model)
+    f32 = lambda text: float(np.float32(float(text)))  # noqa: E731
+    base = f32(f"{init:.7e}")
+    return json.dumps(
+        {"base": base, "nodes": [[f, f32(t), l, r, f32(v)] for f, t, l, r, v in nodes], "roots": roots}
+    )
+
+
+def rust(model: GradientBoostingRegressor, source: Path) -> str:
+    init, nodes, roots = trees(model)
     return "\n".join(
         [
             "//! The cut classifier of the junctura method: gradient-boosted regression trees over",
@@ -148,7 +168,7 @@ def rust(model: GradientBoostingRegressor, source: Path) -> str:
             "/// include the learning rate.",
             "#[rustfmt::skip]",
             "pub(super) const NODES: &[(i8, f32, u16, u16, f32)] = &[",
-            *nodes,
+            *[f"    ({f}, {t}, {l}, {r}, {v})," for f, t, l, r, v in nodes],
             "];",
             "",
             "/// The root of each tree in [`NODES`].",
@@ -163,6 +183,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("candidates", type=Path)
     ap.add_argument("--out", type=Path, help="write the Rust model here")
+    ap.add_argument("--json", type=Path, help="write the model as JSON here (for junctura evaluate --cut-model)")
     args = ap.parse_args()
     models = load(args.candidates)
     n = sum(len(m["cands"]) for m in models)
@@ -185,6 +206,9 @@ def main() -> None:
     if args.out:
         args.out.write_text(rust(model, args.candidates))
         print(f"wrote {args.out} ({len(model.estimators_)} trees)")
+    if args.json:
+        args.json.write_text(as_json(model))
+        print(f"wrote {args.json} ({len(model.estimators_)} trees)")
 
 
 if __name__ == "__main__":

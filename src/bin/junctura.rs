@@ -7,7 +7,7 @@ use junctura::eval::{
     FIND_DISTANCE_REL, JunctionRigScore, LoopsFile, ModelLoops, ModelTruth, Psb, Rig, SkeletonScore, Table,
     human_agreement, rigged_characters, score_loops_file,
 };
-use junctura::junction::{ExtractParams, Method};
+use junctura::junction::{CutModel, ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
 use junctura::mesh::read_mesh;
 use junctura::progress_bar::{StageBar, counter};
@@ -140,6 +140,15 @@ enum Command {
         /// Never smooth rough (noisy) meshes first (`method junctura` does by default).
         #[arg(long)]
         no_denoise: bool,
+        /// Models to run, by id (all of --categories when omitted), e.g. --models 1 21 281:
+        /// a cross-validation fold's held-out models.
+        #[arg(long, num_args = 1..)]
+        models: Vec<u32>,
+        /// Score `method junctura`'s candidate cuts with this classifier instead of the
+        /// compiled one: the JSON of `scripts/fit_cut_model.py --json` (a cross-validation
+        /// fold's trees, `make cross-validate`).
+        #[arg(long, value_name = "FILE.json")]
+        cut_model: Option<PathBuf>,
         #[command(flatten)]
         args: AnalysisArgs,
     },
@@ -215,6 +224,9 @@ enum Command {
         /// Categories (all when omitted).
         #[arg(long, num_args = 1..)]
         categories: Vec<String>,
+        /// Write the category table as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
     },
     /// Analyse the built-in articulated figure and write the result into a folder.
     Demo {
@@ -308,6 +320,14 @@ fn print_summary(s: &serde_json::Value) {
     }
 }
 
+/// `evaluate --cut-model`: the classifier of a JSON file, kept for the whole run.
+fn read_cut_model(path: &std::path::Path) -> Result<(PathBuf, &'static CutModel), JuncturaError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| JuncturaError::Io { path: path.display().to_string(), reason: e.to_string() })?;
+    let model = CutModel::from_json(&text)?;
+    Ok((path.to_owned(), Box::leak(Box::new(model))))
+}
+
 fn write_json(path: &PathBuf, value: &serde_json::Value) -> Result<(), JuncturaError> {
     let io = |e: std::io::Error| JuncturaError::Io { path: path.display().to_string(), reason: e.to_string() };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -340,8 +360,11 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             json,
             threshold_quantile,
             no_denoise,
+            models,
+            cut_model,
             args,
         } => {
+            let cut_model = cut_model.as_deref().map(read_cut_model).transpose()?;
             evaluate(
                 &psb,
                 &categories,
@@ -354,6 +377,8 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
                 json,
                 threshold_quantile,
                 Denoise::from(!no_denoise),
+                &models,
+                cut_model,
                 &args,
             )?;
         }
@@ -367,10 +392,15 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             };
             batch(&inputs, &out, workers, &format, force, blender.as_ref(), &args)?;
         }
-        Command::Score { loops, psb, categories } => {
+        Command::Score { loops, psb, categories, json } => {
             let psb = Psb::open(&psb)?;
             let file = LoopsFile::read(&loops)?;
-            out!("{}", score_loops_file(&psb, &file, &categories)?);
+            let table = score_loops_file(&psb, &file, &categories)?;
+            out!("{table}");
+            if let Some(path) = json {
+                write_json(&path, &serde_json::to_value(&table).unwrap_or_default())?;
+                out!("wrote {}", path.display());
+            }
         }
         Command::Demo { out } => {
             let (v, t) = junctura::shapes::Figure::humanoid(0.3, 0.0).mesh(0.03);
@@ -398,14 +428,25 @@ fn evaluate(
     json_out: Option<PathBuf>,
     threshold_quantile: f32,
     denoise: Denoise,
+    model_ids: &[u32],
+    cut_model: Option<(PathBuf, &'static CutModel)>,
     a: &AnalysisArgs,
 ) -> Result<(), JuncturaError> {
     let psb = Psb::open(psb_dir)?;
+    if let Some(id) = model_ids.iter().find(|id| psb.category_of(**id).is_none()) {
+        return Err(JuncturaError::invalid("models", id, "model ids listed in models.tsv"));
+    }
+    let compiled = CutModel::compiled();
     let params = AnalyzeParams {
         sdf: a.sdf_params()?,
         k_neighbors: a.k_neighbors,
         descriptor: descriptor.parse::<DescriptorKind>()?,
-        extract: ExtractParams { threshold_quantile, method: method.parse::<Method>()?, ..ExtractParams::default() },
+        extract: ExtractParams {
+            threshold_quantile,
+            method: method.parse::<Method>()?,
+            cut_model: cut_model.as_ref().map_or(compiled, |m| m.1),
+            ..ExtractParams::default()
+        },
         denoise,
     };
     if !(0.0..1.0).contains(&noise) {
@@ -413,7 +454,10 @@ fn evaluate(
     }
     let mut models = BTreeMap::new();
     let mut scores = Vec::new();
-    let entries = psb.select(categories)?;
+    let mut entries = psb.select(categories)?;
+    if !model_ids.is_empty() {
+        entries.retain(|e| model_ids.contains(&e.id));
+    }
     let bar = counter(entries.len());
     for entry in entries {
         let model = psb.load(entry.id)?;
@@ -455,8 +499,12 @@ fn evaluate(
     let table = Table::from_models(&scores, &psb.categories());
     let noise_seed_shown =
         if noise > 0.0 && noise_seed != NOISE_SEED { format!(" noise_seed={noise_seed}") } else { String::new() };
+    let cut_model_shown = match &cut_model {
+        Some((path, m)) => format!(" cut_model={} ({} trees)", path.display(), m.trees()),
+        None => String::new(),
+    };
     out!(
-        "descriptor={descriptor} method={method} noise={noise}{noise_seed_shown} ray_count={} ray_seed={} k_neighbors={}",
+        "descriptor={descriptor} method={method} noise={noise}{noise_seed_shown}{cut_model_shown} ray_count={} ray_seed={} k_neighbors={}",
         a.ray_count,
         a.ray_seed,
         a.k_neighbors
@@ -478,6 +526,9 @@ fn evaluate(
         p.insert("k_neighbors".into(), json!(a.k_neighbors));
         p.insert("threshold_quantile".into(), json!(threshold_quantile));
         p.insert("denoise".into(), json!(denoise == Denoise::Auto));
+        if let Some((path, _)) = &cut_model {
+            p.insert("cut_model".into(), json!(path.display().to_string()));
+        }
         let file = LoopsFile { method: method.to_owned(), params: p, models };
         file.write(&path)?;
         out!("wrote {}", path.display());

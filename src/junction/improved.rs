@@ -21,8 +21,9 @@
 //!    and the bounding box, the perimeters of the sections one and two loop radii to either
 //!    side, the curvature and descriptor along it, the area of the part it cuts off and
 //!    whether it separates the mesh, and its source.
-//! 5. **Selection**: gradient-boosted trees ([`super::cut_model`], fitted once on the PSB
-//!    development split with `make fit-cuts`, one model for every category) predict the
+//! 5. **Selection**: gradient-boosted trees ([`super::CutModel::compiled`], fitted once on
+//!    the PSB development split with `make fit-cuts`, one model for every category;
+//!    [`ExtractParams::cut_model`] takes another fit) predict the
 //!    fraction of people who cut there; candidates above [`CUT_THRESHOLD`] are kept by
 //!    decreasing prediction, dropping those whose centre is within [`CUT_DUPLICATE`] loop
 //!    radii of a kept one. Localised skeleton bends are kept as joints (a rigger's elbow)
@@ -701,8 +702,8 @@ pub const NOISE_PENALTY: f32 = 0.04;
 #[doc(hidden)]
 pub const NOISE_PENALTY_MAX: f32 = 0.5;
 
-/// The predicted fraction of people who cut at a candidate ([`super::cut_model`]), or
-/// [`STEP_SCORE`] for a skeleton step.
+/// The predicted fraction of people who cut at a candidate (by `model`,
+/// [`ExtractParams::cut_model`]), or [`STEP_SCORE`] for a skeleton step.
 ///
 /// On a clean mesh (`removed_noise` 0) joint bends are raised to [`JOINT_BEND_SCORE`]. On a
 /// mesh smoothed of noise of RMS amplitude `removed_noise` × `diagonal`
@@ -710,21 +711,11 @@ pub const NOISE_PENALTY_MAX: f32 = 0.5;
 /// bends wherever the noise left a bump), and the prediction is lowered by
 /// [`NOISE_PENALTY`] × the amplitude over the cut's radius.
 #[doc(hidden)]
-pub fn cut_score(c: &CandidateCut, diagonal: f32, removed_noise: f32) -> f32 {
+pub fn cut_score(c: &CandidateCut, diagonal: f32, removed_noise: f32, model: &super::CutModel) -> f32 {
     let p = if c.kind == CandidateKind::Step {
         STEP_SCORE
     } else {
-        let x = cut_features(c, diagonal);
-        super::cut_model::ROOTS.iter().fold(super::cut_model::BASE, |acc, &root| {
-            let mut i = root as usize;
-            loop {
-                let (feature, threshold, left, right, value) = super::cut_model::NODES[i];
-                if feature < 0 {
-                    break acc + value;
-                }
-                i = if x[feature as usize] <= threshold { left } else { right } as usize;
-            }
-        })
+        model.predict(&cut_features(c, diagonal))
     };
     if removed_noise > 0.0 {
         p - (NOISE_PENALTY * removed_noise * diagonal / c.radius).min(NOISE_PENALTY_MAX)
@@ -845,7 +836,7 @@ pub(crate) fn extract(
     let (candidates, grid, h) = candidates_and_grid(mesh, shape_radius, smoothed_log, descriptor, floor);
     let diagonal = mesh.bbox_diagonal();
     let mut scored: Vec<(f32, CandidateCut)> =
-        candidates.into_iter().map(|c| (cut_score(&c, diagonal, params.removed_noise), c)).collect();
+        candidates.into_iter().map(|c| (cut_score(&c, diagonal, params.removed_noise, params.cut_model), c)).collect();
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
     let total = scored.len();
     let mut cuts: Vec<(f32, CandidateCut)> = Vec::new();

@@ -19,6 +19,7 @@
 //! descriptor), reference point r = p − f(p)·n → [`reference_points`], handle loop →
 //! [`Junction::loop_points`].
 
+mod cut_classifier;
 mod cut_model;
 mod graph;
 pub mod improved;
@@ -26,6 +27,7 @@ pub mod paper;
 mod skeleton;
 mod weights;
 
+pub use cut_classifier::CutModel;
 pub use graph::{Rng, connected_parts, dijkstra, kmeans_pp, quantile, vertex_areas};
 pub use weights::junction_weights;
 
@@ -85,11 +87,21 @@ pub struct ExtractParams {
     /// the closer its radius is to this amplitude, and keeps no skeleton bend whatever its
     /// classifier says on such a mesh ([`improved::cut_score`]); the paper's method ignores it.
     pub removed_noise: f32,
+    /// The junctura method's cut classifier: [`CutModel::compiled`], the default, or another
+    /// fit of it (a cross-validation fold's, `junctura evaluate --cut-model`); the paper's
+    /// method ignores it.
+    pub cut_model: &'static CutModel,
 }
 
 impl Default for ExtractParams {
     fn default() -> Self {
-        ExtractParams { threshold_quantile: 0.5, junction_count: None, method: Method::Junctura, removed_noise: 0.0 }
+        ExtractParams {
+            threshold_quantile: 0.5,
+            junction_count: None,
+            method: Method::Junctura,
+            removed_noise: 0.0,
+            cut_model: CutModel::compiled(),
+        }
     }
 }
 
