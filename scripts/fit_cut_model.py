@@ -134,7 +134,7 @@ def trees(model: GradientBoostingRegressor) -> tuple[float, list[tuple], list[in
                 nodes.append((-1, "0.0", 0, 0, f"{lr * t.value[i][0][0]:.7e}"))
             else:
                 nodes.append(
-                    (int(t.feature[i]), str(np.float32(t.threshold[i])), base + int(t.children_left[i]),
+                    (int(t.feature[i]), f"{np.float32(t.threshold[i])}", base + int(t.children_left[i]),
                      base + int(t.children_right[i]), "0.0")
                 )
     return float(model.init_.constant_[0][0]), nodes, roots
