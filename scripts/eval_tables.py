@@ -2,7 +2,8 @@
 as Markdown (F1 % per category, then matching rate and precision overall).
 
 Usage: python scripts/eval_tables.py [--psb ../shared/psb] [--out docs/evaluation.md] [--only TEXT] [--reuse]
-Needs the release binary (cargo build --release); rows run one after the other and each
+Needs the release binary (cargo build --release); the cross-validated row is that of the last
+`make cross-validate` (target/cv/cv.json), when there is one. Rows run one after the other and each
 row's table is kept in bench-out/eval/; `--only paper` runs just the rows whose flags
 contain "paper", `--reuse` takes the kept table of the other rows instead of running them.
 """
@@ -91,6 +92,11 @@ def main():
             continue
         tables.append((name, run(a.psb, args)))
         print(f"{name}: F1 {100 * tables[-1][1]['all']['f1']:.1f}% ({time.time() - t0:.0f} s)", file=sys.stderr)
+    cv = ROOT / "target" / "cv"
+    if (cv / "cv.json").exists():
+        # The cross-validated row of `make cross-validate`, beside the in-sample one.
+        how = json.loads((cv / "cv.loops.json").read_text())["params"].get("cut_model", "cross-validated")
+        tables.insert(2, (f"junctura, {how} (`make cross-validate`)", json.loads((cv / "cv.json").read_text())["categories"]))
     cats = [c for c in tables[1][1] if c != "all"] + ["all"]
     lines = ["F1 % per category (matching rate and precision overall in the last two columns):", "",
              "| run | " + " | ".join(cats) + " | rate | precision |",
