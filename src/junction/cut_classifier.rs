@@ -51,7 +51,8 @@ impl CutModel {
     /// # Errors
     /// [`JuncturaError::InvalidParameter`] naming `cut_model` and the first bad node.
     pub fn new(base: f32, nodes: Vec<Node>, roots: Vec<u16>) -> Result<Self> {
-        let bad = |what: String| JuncturaError::invalid("cut_model", what, "a tree ensemble in the layout of cut_model.rs");
+        let bad =
+            |what: String| JuncturaError::invalid("cut_model", what, "a tree ensemble in the layout of cut_model.rs");
         let n = nodes.len();
         if n > usize::from(u16::MAX) + 1 {
             return Err(bad(format!("{n} nodes")));
@@ -132,11 +133,14 @@ mod tests {
         assert!(CutModel::new(0.0, vec![(0, 0.5, 0, 1, 0.0), (-1, 0.0, 0, 0, 0.1)], vec![0]).is_err());
         // A feature past the end.
         let f = FEATURES as i8;
-        assert!(CutModel::new(0.0, vec![(f, 0.5, 1, 2, 0.0), (-1, 0.0, 0, 0, 0.1), (-1, 0.0, 0, 0, 0.2)], vec![0]).is_err());
+        assert!(
+            CutModel::new(0.0, vec![(f, 0.5, 1, 2, 0.0), (-1, 0.0, 0, 0, 0.1), (-1, 0.0, 0, 0, 0.2)], vec![0]).is_err()
+        );
         assert!(CutModel::new(0.0, vec![(-1, 0.0, 0, 0, 0.1)], vec![1]).is_err());
         assert!(CutModel::from_json("{\"base\": 0.1}").is_err());
-        let stump = CutModel::new(0.5, vec![(4, 0.0, 1, 2, 0.0), (-1, 0.0, 0, 0, -0.25), (-1, 0.0, 0, 0, 0.25)], vec![0])
-            .unwrap();
+        let stump =
+            CutModel::new(0.5, vec![(4, 0.0, 1, 2, 0.0), (-1, 0.0, 0, 0, -0.25), (-1, 0.0, 0, 0, 0.25)], vec![0])
+                .unwrap();
         let mut x = [0.0; FEATURES];
         assert_eq!(stump.predict(&x), 0.25);
         x[4] = 1.0;

@@ -712,11 +712,7 @@ pub const NOISE_PENALTY_MAX: f32 = 0.5;
 /// [`NOISE_PENALTY`] × the amplitude over the cut's radius.
 #[doc(hidden)]
 pub fn cut_score(c: &CandidateCut, diagonal: f32, removed_noise: f32, model: &super::CutModel) -> f32 {
-    let p = if c.kind == CandidateKind::Step {
-        STEP_SCORE
-    } else {
-        model.predict(&cut_features(c, diagonal))
-    };
+    let p = if c.kind == CandidateKind::Step { STEP_SCORE } else { model.predict(&cut_features(c, diagonal)) };
     if removed_noise > 0.0 {
         p - (NOISE_PENALTY * removed_noise * diagonal / c.radius).min(NOISE_PENALTY_MAX)
     } else if is_joint_bend(c) {
