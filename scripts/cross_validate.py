@@ -99,7 +99,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out-dir", type=Path, default=ROOT / "target" / "cv")
     ap.add_argument("--reuse-in-sample", action="store_true",
-                    help="take target/cv/in_sample.json and human.json from an earlier run")
+                    help="take in_sample.json and human.json of --out-dir from an earlier run")
     args = ap.parse_args()
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
