@@ -164,6 +164,14 @@ fn mesh_from(vertices: &Bound<'_, PyAny>, triangles: &Bound<'_, PyAny>) -> PyRes
     Ok(vertices.py().detach(|| TriMesh::new(v, t))?)
 }
 
+/// `k_neighbors` as a count of at least 1.
+fn k_neighbors_param(k_neighbors: i64) -> Result<usize, CoreError> {
+    usize::try_from(k_neighbors)
+        .ok()
+        .filter(|&k| k >= 1)
+        .ok_or_else(|| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))
+}
+
 fn sdf_params(ray_count: i64, cone_angle: f64, aggregate: &str, ray_seed: i64) -> PyResult<SdfParams> {
     let ray_count =
         u32::try_from(ray_count).map_err(|_| CoreError::invalid("ray_count", ray_count, "an integer in 1..=4096"))?;
@@ -659,10 +667,7 @@ fn analyze<'py>(
     cancel: Option<PyRef<'py, PyCancelToken>>,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
     guarded(|| {
-        let k = usize::try_from(k_neighbors)
-            .ok()
-            .filter(|&k| k >= 1)
-            .ok_or_else(|| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))?;
+        let k = k_neighbors_param(k_neighbors)?;
         let params = crate::analysis::AnalyzeParams {
             sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed)?,
             k_neighbors: k,
@@ -793,10 +798,7 @@ fn batch_item<'py>(
     ray_seed: i64,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
-        let k = usize::try_from(k_neighbors)
-            .ok()
-            .filter(|&k| k >= 1)
-            .ok_or_else(|| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))?;
+        let k = k_neighbors_param(k_neighbors)?;
         let params = crate::analysis::AnalyzeParams {
             sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed)?,
             k_neighbors: k,
