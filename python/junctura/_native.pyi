@@ -193,7 +193,8 @@ class Skeleton:
         """(J,) parent joint, -1 for the root."""
     @property
     def names(self) -> list[str]:
-        """J unique names: "root", "joint_07" (at junction 7), "joint_07_bend1",
+        """J unique names: "root", "spine_01" (along the root part, where its children
+        leave it at several levels), "joint_07" (at junction 7), "joint_07_bend1",
         "joint_07_tip", "contact_03" (where part 3, linked to the rest by no junction,
         touches it), "root_tip" (a mesh with no junction)."""
     @property
