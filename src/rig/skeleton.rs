@@ -22,7 +22,7 @@
 
 use super::parts::PartGraph;
 use super::torso::{Attachment, torso_chain};
-use crate::junction::{Junction, vertex_areas};
+use crate::junction::{Junction, quantile, vertex_areas};
 use crate::mesh::TriMesh;
 use glam::Vec3;
 
@@ -38,8 +38,6 @@ const BEND_GAP: f32 = 1.0;
 const TIP_INSET: f32 = 1.0;
 /// Smoothing passes over a part's axis before its bends are looked for.
 const AXIS_SMOOTHING: usize = 1;
-/// The axis bands' least width, in median edge lengths of the part.
-const BAND_EDGES: f32 = 0.0;
 
 /// A bone: from its head joint to its tail joint.
 #[derive(Debug, Clone, PartialEq)]
@@ -407,17 +405,12 @@ pub fn build_skeleton(
         sk.part_of_joint.push(start);
         sk.contacts += 1;
         // The piece's length scale: its median shape radius (one vertex's can be tiny).
-        let mut radii: Vec<f32> = outside
+        let radii: Vec<f32> = outside
             .iter()
             .filter_map(|&v| shape_radius.get(v as usize).copied())
             .filter(|r| r.is_finite() && *r > 0.0)
             .collect();
-        let radius = if radii.is_empty() {
-            0.05 * mesh.bbox_diagonal()
-        } else {
-            let mid = radii.len() / 2;
-            *radii.select_nth_unstable_by(mid, f32::total_cmp).1
-        };
+        let radius = if radii.is_empty() { 0.05 * mesh.bbox_diagonal() } else { quantile(&radii, 0.5) };
         entry[start as usize] =
             Some(Entry { joint: sk.joints.len() as u32 - 1, sources: vec![u], radius, parent_part });
         grow(start, &mut sk, &mut entry, &mut reached, &mut order);
@@ -502,9 +495,7 @@ pub fn build_skeleton(
         for (m, &pv) in member.iter_mut().zip(&parts.part_per_vertex) {
             *m = pv == p;
         }
-        // Bands hold whole rings of vertices on a coarse mesh: at least BAND_EDGES of the
-        // part's median edge wide, or their centroids zig-zag across the axis.
-        let width = (BAND_WIDTH * e.radius).max(BAND_EDGES * median_edge(mesh, &member));
+        let width = BAND_WIDTH * e.radius;
         let mut bands = axis_bands(mesh, &member, &e.sources, width, &areas);
         let start = sk.joints[e.joint as usize];
         let (end, end_joint) = match children.first() {
@@ -582,24 +573,6 @@ fn smoothed(pts: &[Vec3], passes: usize) -> Vec<Vec3> {
         }
     }
     cur
-}
-
-/// The median length of the edges between `member` vertices (0 without any).
-fn median_edge(mesh: &TriMesh, member: &[bool]) -> f32 {
-    let adj = mesh.adjacency();
-    let mut lengths: Vec<f32> = Vec::new();
-    for v in (0..mesh.vertex_count()).filter(|&v| member[v]) {
-        for &u in adj.neighbors(v) {
-            if (u as usize) > v && member[u as usize] {
-                lengths.push(mesh.position(v).distance(mesh.position(u as usize)));
-            }
-        }
-    }
-    if lengths.is_empty() {
-        return 0.0;
-    }
-    let mid = lengths.len() / 2;
-    *lengths.select_nth_unstable_by(mid, f32::total_cmp).1
 }
 
 /// The area of part `p` and of every part below it.
