@@ -199,18 +199,24 @@ def worker_analyze(job: dict) -> dict:
     if job["repeats"] > 1:
         junctura.analyze(v, t)  # warm-up (skipped for single runs on large meshes)
     runs = []
+    sample = job.get("sample", "auto")
     for _ in range(job["repeats"]):
         load = os.getloadavg()[0]
         c0, w0 = time.process_time(), time.perf_counter()
-        a = junctura.analyze(v, t)
+        a = junctura.analyze(v, t, sample=sample)
         wall, cpu = time.perf_counter() - w0, time.process_time() - c0
         d = a.diagnostics
+        # Re-extraction from the cached fields (a threshold slider in Blender).
+        w0 = time.perf_counter()
+        junctura.extract_junctions(v, t, a.shape_radius, a.descriptor)
+        extract = time.perf_counter() - w0
         runs.append({"wall": wall, "cpu": cpu, "load": load, "timings": dict(d["timings"]), "rays": d["rays_cast"],
-                     "junctions": len(a.junctions)})
+                     "sampled": d["sampled_vertices"], "junctions": len(a.junctions), "extract": extract})
     w0 = time.perf_counter()
     junctura.mesh_diagnostics(v, t)
     validate = time.perf_counter() - w0
-    out = {"runs": runs, "python_validate": validate, "vertices": len(v), "faces": len(t)}
+    out = {"runs": runs, "python_validate": validate, "vertices": len(v), "faces": len(t),
+           "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
     if job.get("radius_cpu"):
         # CPU seconds of the shape radius alone (all threads): rays per CPU-second do not
         # depend on how much of the machine other jobs take.
@@ -389,6 +395,8 @@ def median_run(runs: list[dict]) -> dict:
         "timings": {k: statistics.median(r["timings"][k] for r in runs) for k in stages},
         "timings_best": {k: min(r["timings"][k] for r in runs) for k in stages},
         "rays": runs[0]["rays"],
+        "sampled": runs[0].get("sampled", 0),
+        "extract": statistics.median(r["extract"] for r in runs),
         "junctions": runs[0]["junctions"],
         "load": statistics.mean(r["load"] for r in runs),
         "n": len(runs),
@@ -403,6 +411,7 @@ def bench_mesh(name: str, mesh_file: Path, off_file: Path | None, rounds: int, r
     runs: dict[int, list[dict]] = {1: [], 2: []}
     radius_cpu: dict[int, list[float]] = {1: [], 2: []}
     validate, per_round = [], []
+    peak: dict[int, list[float]] = {1: [], 2: []}
     cli: dict[int, list[dict]] = {1: [], 2: []}
     embree, cgal_runs = [], []
     exe = cli_binary() if off_file is not None else None
@@ -419,6 +428,7 @@ def bench_mesh(name: str, mesh_file: Path, off_file: Path | None, rounds: int, r
             if "radius_cpu" in res:
                 radius_cpu[threads].append(res["radius_cpu"])
             validate.append(res["python_validate"])
+            peak[threads].append(res["peak_mb"])
             info = {"vertices": res["vertices"], "faces": res["faces"]}
             this[threads] = statistics.median(x["timings"]["shape_radius"] for x in res["runs"])
             this[f"bvh{threads}"] = statistics.median(x["timings"]["bvh"] for x in res["runs"])
@@ -445,7 +455,8 @@ def bench_mesh(name: str, mesh_file: Path, off_file: Path | None, rounds: int, r
             line += f", CGAL {cgal_runs[-1]['seconds']:.3f} s"
         print(f"{line}; other processes used {this['others']:.2f} cores", flush=True)
     result: dict = {"name": name, **info, "analyze": {t: median_run(runs[t]) for t in (1, 2)},
-                    "python_validate": statistics.median(validate), "rounds": per_round}
+                    "python_validate": statistics.median(validate), "rounds": per_round,
+                    "peak_mb": {t: max(peak[t]) for t in (1, 2)}}
     if radius_cpu[1] and radius_cpu[2]:
         result["radius_cpu"] = {t: min(radius_cpu[t]) for t in (1, 2)}
     if exe is None:
@@ -479,6 +490,9 @@ def report(res: dict) -> list[str]:
             f" {fmt_s(m['wall'])} ({m['wall_best']:.3f}) {m['cpu'] / m['wall']:6.2f} {mrays:8.2f}  {m['load']:.1f}"
         )
     t1, t2 = a[1], a[2]
+    lines.append(f"  vertices that cast rays: {t2['sampled']:,} ({100 * t2['sampled'] / res['vertices']:.1f} %); "
+                 f"re-extraction from the cached fields (extract_junctions): {t1['extract']:.3f} s on 1 thread, "
+                 f"{t2['extract']:.3f} s on 2; peak resident memory {res['peak_mb'][1]:.0f} MB / {res['peak_mb'][2]:.0f} MB")
     lines.append(f"  2 threads vs 1: analyze x{t1['wall'] / t2['wall']:.2f}, shape radius "
                  f"x{t1['timings']['shape_radius'] / t2['timings']['shape_radius']:.2f} (medians of {t1['n']} runs each)")
     if "radius_cpu" in res:
@@ -531,6 +545,44 @@ def report(res: dict) -> list[str]:
     return lines
 
 
+# The generated articulated shapes: (label, (latitude rings, longitude segments)).
+LARGE = [("1m", (708, 1414)), ("4m", (1416, 2828))]
+SCALING = [("10k", (70, 141)), ("100k", (224, 447))]
+
+
+def scaling_rows(tmp: Path, results: list[dict]) -> list[dict]:
+    """One 2-thread `analyze` of the articulated shape at 10k and 100k vertices, next to
+    the 1M and 4M runs of `results`: stage seconds and peak memory."""
+    rows = []
+    for label, grid in SCALING:
+        v, t = articulated_mesh(*grid)
+        npz = tmp / f"articulated_{label}.npz"
+        np.savez(npz, v=v, t=t)
+        res = run_worker({"kind": "analyze", "mesh": str(npz), "repeats": 1}, 2)
+        run = res["runs"][0]
+        rows.append({"vertices": res["vertices"], "timings": run["timings"], "wall": run["wall"],
+                     "extract": run["extract"], "sampled": run["sampled"], "peak_mb": res["peak_mb"]})
+    for r in results:
+        if r["name"].startswith("articulated_"):
+            a = r["analyze"][2]
+            rows.append({"vertices": r["vertices"], "timings": a["timings"], "wall": a["wall"], "extract": a["extract"],
+                         "sampled": a["sampled"], "peak_mb": r["peak_mb"][2]})
+    return sorted(rows, key=lambda x: x["vertices"])
+
+
+def scaling_report(rows: list[dict]) -> list[str]:
+    stages = ["prepare", "bvh", "shape_radius", "descriptor", "junctions"]
+    lines = ["\nscaling, the articulated shape, 2 threads (seconds; peak resident memory of the process):",
+             "| vertices | cast from | " + " | ".join(stages) + " | analyze | re-extract | peak MB |",
+             "|---" * (len(stages) + 5) + "|"]
+    for r in rows:
+        tm = r["timings"]
+        lines.append(f"| {r['vertices']:,} | {100 * r['sampled'] / r['vertices']:.1f} % | "
+                     + " | ".join(f"{tm.get(k, 0.0):.3f}" for k in stages)
+                     + f" | {r['wall']:.3f} | {r['extract']:.3f} | {r['peak_mb']:.0f} |")
+    return lines
+
+
 def machine() -> dict:
     model = ""
     try:
@@ -551,6 +603,7 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="skip the 1M-vertex mesh")
     ap.add_argument("--rounds", type=int, default=3, help="interleaved 1/2-thread rounds on the teddy (default 3)")
     ap.add_argument("--no-peers", action="store_true", help="skip Embree and CGAL")
+    ap.add_argument("--no-4m", action="store_true", help="skip the 4M-vertex mesh")
     ap.add_argument("--json", type=Path, default=ROOT / "target" / "bench" / "bench.json")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -569,14 +622,21 @@ def main() -> int:
             results.append(bench_mesh("teddy161", teddy, teddy, args.rounds, 3, not args.no_peers, True, tmp))
         else:
             print(f"\nno PSB folder at {PSB} (or $JUNCTURA_PSB): the teddy (PSB 161) is skipped")
+        armadillo = PSB / "off" / "281.off"
+        if armadillo.exists():
+            results.append(bench_mesh("armadillo281", armadillo, armadillo, args.rounds, 3, not args.no_peers, False, tmp))
         if not args.quick:
-            v, t = articulated_mesh()
-            npz, off = tmp / "articulated_1m.npz", tmp / "articulated_1m.off"
-            np.savez(npz, v=v, t=t)
-            if cli_binary() is not None:
-                write_off(off, v, t)
-            results.append(bench_mesh("articulated_1m", npz, off if off.exists() else None, 1, 1,
-                                      not args.no_peers, False, tmp))
+            for label, grid in LARGE:
+                if label == "4m" and args.no_4m:
+                    continue
+                v, t = articulated_mesh(*grid)
+                npz, off = tmp / f"articulated_{label}.npz", tmp / f"articulated_{label}.off"
+                np.savez(npz, v=v, t=t)
+                if cli_binary() is not None and label == "1m":
+                    write_off(off, v, t)
+                results.append(bench_mesh(f"articulated_{label}", npz, off if off.exists() else None, 1, 1,
+                                          not args.no_peers, False, tmp))
+            scaling = scaling_rows(tmp, results)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("\n" + "=" * 100)
@@ -584,8 +644,11 @@ def main() -> int:
           "Mrays/s = rays / shape radius seconds")
     for r in results:
         print("\n".join(report(r)))
+    if not args.quick:
+        print("\n".join(scaling_report(scaling)))
     args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps({"machine": m, "results": results}, indent=1))
+    args.json.write_text(json.dumps({"machine": m, "results": results,
+                                     "scaling": scaling if not args.quick else []}, indent=1))
     print(f"\nwrote {args.json}")
     return 0
 

@@ -127,6 +127,9 @@ pub struct Analysis {
     pub filled_vertices: usize,
     /// Rays cast and missed.
     pub rays: (u64, u64),
+    /// Vertices that cast rays (of the prepared surface): all, or the subset of
+    /// [`crate::sdf::Sample::Sparse`].
+    pub sampled_vertices: usize,
     /// Taubin passes run on a noisy mesh before the analysis (0: the mesh was analysed as
     /// given), the input's roughness and concave share ([`crate::mesh::denoise`]; NaN when
     /// not measured). After smoothing, the shape radius and the loops are those of the
@@ -358,6 +361,7 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
         timings,
         filled_vertices: sdf.filled_vertices,
         rays: (sdf.rays_cast, sdf.rays_missed),
+        sampled_vertices: sdf.sampled_vertices,
         denoise,
         welded_vertices: 0,
     })

@@ -172,7 +172,7 @@ fn k_neighbors_param(k_neighbors: i64) -> Result<usize, CoreError> {
         .ok_or_else(|| CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1"))
 }
 
-fn sdf_params(ray_count: i64, cone_angle: f64, aggregate: &str, ray_seed: i64) -> PyResult<SdfParams> {
+fn sdf_params(ray_count: i64, cone_angle: f64, aggregate: &str, ray_seed: i64, sample: &str) -> PyResult<SdfParams> {
     let ray_count =
         u32::try_from(ray_count).map_err(|_| CoreError::invalid("ray_count", ray_count, "an integer in 1..=4096"))?;
     let ray_seed = u32::try_from(ray_seed)
@@ -182,6 +182,7 @@ fn sdf_params(ray_count: i64, cone_angle: f64, aggregate: &str, ray_seed: i64) -
         cone_angle: cone_angle as f32,
         aggregate: aggregate.parse::<Aggregate>()?,
         ray_seed,
+        sample: sample.parse::<crate::sdf::Sample>()?,
         ..SdfParams::default()
     };
     p.validate()?;
@@ -277,7 +278,8 @@ fn read_mesh<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<(Bound<
 
 /// Shape radius f(p) per vertex: half the shape diameter.
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, *, ray_count=30, cone_angle=120.0, aggregate="median", ray_seed=0))]
+#[pyo3(signature = (vertices, triangles, *, ray_count=30, cone_angle=120.0, aggregate="median", ray_seed=0, sample="auto"))]
+#[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
 fn shape_radius<'py>(
     py: Python<'py>,
     vertices: &Bound<'py, PyAny>,
@@ -286,9 +288,10 @@ fn shape_radius<'py>(
     cone_angle: f64,
     aggregate: &str,
     ray_seed: i64,
+    sample: &str,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
     guarded(|| {
-        let params = sdf_params(ray_count, cone_angle, aggregate, ray_seed)?;
+        let params = sdf_params(ray_count, cone_angle, aggregate, ray_seed, sample)?;
         let mesh = mesh_from(vertices, triangles)?;
         let out = py.detach(|| crate::analysis::shape_radius(&mesh, &params, &crate::progress::Silent))?;
         Ok(out.radius_per_vertex.into_pyarray(py))
@@ -646,7 +649,7 @@ fn root_part_from(root_part: Option<i64>) -> PyResult<Option<usize>> {
 #[pyfunction]
 #[pyo3(signature = (vertices, triangles, *, ray_count=30, cone_angle=120.0, aggregate="median", k_neighbors=20,
                     threshold_quantile=0.5, junction_count=None, descriptor="junction", method="junctura",
-                    denoise=true, ray_seed=0, root_part=None, progress=None, cancel=None))]
+                    denoise=true, ray_seed=0, sample="auto", root_part=None, progress=None, cancel=None))]
 #[allow(clippy::too_many_arguments, reason = "keyword arguments of the Python API")]
 fn analyze<'py>(
     py: Python<'py>,
@@ -662,6 +665,7 @@ fn analyze<'py>(
     method: &str,
     denoise: bool,
     ray_seed: i64,
+    sample: &str,
     root_part: Option<i64>,
     progress: Option<Bound<'py, PyAny>>,
     cancel: Option<PyRef<'py, PyCancelToken>>,
@@ -669,7 +673,7 @@ fn analyze<'py>(
     guarded(|| {
         let k = k_neighbors_param(k_neighbors)?;
         let params = crate::analysis::AnalyzeParams {
-            sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed)?,
+            sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed, sample)?,
             k_neighbors: k,
             descriptor: descriptor.parse()?,
             extract: extract_params(threshold_quantile, junction_count, method)?,
@@ -698,6 +702,7 @@ fn analyze<'py>(
         info.push(("filled_vertices", a.filled_vertices as f64));
         info.push(("rays_cast", a.rays.0 as f64));
         info.push(("rays_missed", a.rays.1 as f64));
+        info.push(("sampled_vertices", a.sampled_vertices as f64));
         info.push(("welded_vertices", a.welded_vertices as f64));
         info.extend(a.denoise.entries());
         build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info, root_part)
@@ -754,7 +759,7 @@ fn batch_plan(
     ray_seed: i64,
 ) -> PyResult<Vec<(String, String)>> {
     guarded(|| {
-        sdf_params(ray_count, cone_angle, aggregate, ray_seed)?;
+        sdf_params(ray_count, cone_angle, aggregate, ray_seed, "auto")?;
         if k_neighbors < 1 {
             return Err(CoreError::invalid("k_neighbors", k_neighbors, "an integer >= 1").into());
         }
@@ -800,7 +805,7 @@ fn batch_item<'py>(
     guarded(|| {
         let k = k_neighbors_param(k_neighbors)?;
         let params = crate::analysis::AnalyzeParams {
-            sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed)?,
+            sdf: sdf_params(ray_count, cone_angle, aggregate, ray_seed, "auto")?,
             k_neighbors: k,
             ..crate::analysis::AnalyzeParams::new()
         };

@@ -69,6 +69,7 @@ def shape_radius(
     cone_angle: float = 120.0,
     aggregate: Literal["median", "weighted_mean"] = "median",
     ray_seed: int = 0,
+    sample: Literal["auto", "all", "sparse"] = "auto",
 ) -> npt.NDArray[np.float32]:
     """Shape radius f(p) per vertex: half the shape diameter function.
 
@@ -78,6 +79,12 @@ def shape_radius(
         aggregate: "median" or "weighted_mean" (1/angle weights) of the kept ray lengths.
         ray_seed: seed of each vertex's rotation of the ray spiral, 0..2**32-1; another seed
             casts another, equally valid sample of the cone (the same seed, the same bits).
+        sample: which vertices cast rays: "all"; "sparse", a well-spread subset (spaced by
+            the shape radius around it, closer on thin parts) with the others interpolated
+            along the surface (on the PSB models and dense meshes a median error of a few
+            tenths of a percent against "all", docs/benchmarks.md); "auto" (the default) is
+            "sparse" above 50,000 vertices and "all" below. diagnostics["sampled_vertices"]
+            of analyze says how many cast.
     Returns:
         (N,) float32 in mesh units. On a sphere of radius r with the default cone, 0.75 r.
     Raises:
@@ -279,6 +286,7 @@ def analyze(
     method: Literal["junctura", "paper"] = "junctura",
     denoise: bool = True,
     ray_seed: int = 0,
+    sample: Literal["auto", "all", "sparse"] = "auto",
     root_part: int | None = None,
     progress: Callable[[float, str], object] | None = None,
     cancel: CancelToken | None = None,
@@ -303,6 +311,7 @@ def analyze(
             radius is to that amplitude. False never smooths.
         ray_seed: as in shape_radius; scoring over several seeds shows how much of a result
             is ray noise (`junctura evaluate --ray-seed N`).
+        sample: as in shape_radius.
         root_part: the part (an index into Analysis.parts) the skeleton's root is in;
             None or -1 for the central part (the one whose removal leaves the most
             balanced pieces).

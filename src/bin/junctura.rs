@@ -11,7 +11,7 @@ use junctura::junction::{CutModel, ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
 use junctura::mesh::read_mesh;
 use junctura::progress_bar::{StageBar, counter};
-use junctura::sdf::{Aggregate, SdfParams};
+use junctura::sdf::{Aggregate, Sample, SdfParams};
 use junctura::{JuncturaError, TriMesh, progress::Silent};
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -63,6 +63,10 @@ struct AnalysisArgs {
     /// (the spread of scores over seeds is the ray noise's share).
     #[arg(long, default_value_t = 0)]
     ray_seed: u32,
+    /// Which vertices cast rays: "auto" (a subset above 50,000 vertices, the rest
+    /// interpolated along the surface), "all" or "sparse" (always the subset).
+    #[arg(long, default_value = "auto")]
+    sample: String,
 }
 
 impl AnalysisArgs {
@@ -75,6 +79,7 @@ impl AnalysisArgs {
             aggregate: s.aggregate.name().into(),
             k_neighbors: AnalyzeParams::new().k_neighbors,
             ray_seed: s.ray_seed,
+            sample: s.sample.name().into(),
         }
     }
 
@@ -85,6 +90,7 @@ impl AnalysisArgs {
             cone_angle: self.cone_angle,
             aggregate: self.aggregate.parse::<Aggregate>()?,
             ray_seed: self.ray_seed,
+            sample: self.sample.parse::<Sample>()?,
             ..SdfParams::default()
         };
         params.validate()?;
@@ -303,6 +309,7 @@ fn analyze(
         "filled_vertices": sdf.filled_vertices,
         "rays": sdf.rays_cast,
         "rays_missed": sdf.rays_missed,
+        "sampled_vertices": sdf.sampled_vertices,
         "rays_per_second": sdf.rays_cast as f64 / t_sdf,
         "seconds": {"read": t_read, "validate": t_validate, "shape_radius": t_sdf, "descriptor": t_desc},
         "shape_radius": stats(&sdf.radius_per_vertex),

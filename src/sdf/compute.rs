@@ -2,6 +2,7 @@
 
 use super::params::{Aggregate, SdfParams};
 use super::sampling::{ConeSamples, hashed_angle, orthonormal_basis};
+use super::subset::{self, Subset};
 use crate::bvh::MeshBvh;
 use crate::error::{JuncturaError, Result};
 use crate::mesh::TriMesh;
@@ -19,6 +20,9 @@ pub struct SdfResult {
     pub rays_cast: u64,
     /// Rays that hit no exit face.
     pub rays_missed: u64,
+    /// Vertices that cast rays: all of them, or with [`super::Sample::Sparse`] the subset
+    /// (the others interpolated).
+    pub sampled_vertices: usize,
 }
 
 /// Reusable state for the shape radius of one mesh: the BVH and the ray pattern.
@@ -144,11 +148,46 @@ impl<'m> SdfContext<'m> {
         let n = mesh.vertex_count();
         let samples = ConeSamples::new(params.ray_count, params.cone_angle);
         let eps = params.origin_offset_rel * mesh.bbox_diagonal();
-        let order = morton_order(mesh);
         let mut diameter = vec![f32::NAN; n];
+        let (missed_total, cast_from) = if params.sample.is_sparse(n) {
+            self.cast_sparse(&samples, params, eps, code, &mut diameter, monitor)?
+        } else {
+            let order = morton_order(mesh);
+            (self.cast(&order, &samples, params, eps, code, &mut diameter, monitor, (0.0, 1.0))?, n)
+        };
+        let filled = fill_missing(mesh, &mut diameter)?;
+        checkpoint(monitor, 1.0, "shape_radius")?;
+        Ok(SdfResult {
+            radius_per_vertex: diameter.into_iter().map(|d| 0.5 * d).collect(),
+            filled_vertices: filled,
+            rays_cast: cast_from as u64 * u64::from(params.ray_count),
+            rays_missed: missed_total,
+            sampled_vertices: cast_from,
+        })
+    }
+
+    /// Casts the rays of `vertices` (in this order, in blocks of [`BLOCK`] between progress
+    /// reports within `range` of the stage) and writes their diameters (NaN: no valid ray)
+    /// into `diameter`; returns the rays missed.
+    #[allow(clippy::too_many_arguments, reason = "the ray loop's inputs, passed through from compute")]
+    fn cast(
+        &self,
+        vertices: &[u32],
+        samples: &ConeSamples,
+        params: &SdfParams,
+        eps: f32,
+        code: RayCode,
+        diameter: &mut [f32],
+        monitor: &dyn Monitor,
+        range: (f32, f32),
+    ) -> Result<u64> {
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = code;
         let mut missed_total = 0u64;
-        for (b, block) in order.chunks(BLOCK).enumerate() {
-            checkpoint(monitor, (b * BLOCK) as f32 / n as f32, "shape_radius")?;
+        let total = vertices.len().max(1) as f32;
+        for (b, block) in vertices.chunks(BLOCK).enumerate() {
+            let done = (b * BLOCK) as f32 / total;
+            checkpoint(monitor, range.0 + (range.1 - range.0) * done, "shape_radius")?;
             let out: Vec<(Option<f32>, u32)> = block
                 .par_iter()
                 .map_init(Vec::new, |scratch, &v| {
@@ -160,10 +199,10 @@ impl<'m> SdfContext<'m> {
                             unsafe_code,
                             reason = "calling a function compiled for CPU features checked at run time"
                         )]
-                        return unsafe { self.vertex_diameter_bvh_v3(v as usize, &samples, params, eps, scratch) };
+                        return unsafe { self.vertex_diameter_bvh_v3(v as usize, samples, params, eps, scratch) };
                     }
                     let group = self.bvh.group_of_vertex(v as usize);
-                    self.vertex_diameter_with(v as usize, &samples, params, eps, scratch, |p, d, e| {
+                    self.vertex_diameter_with(v as usize, samples, params, eps, scratch, |p, d, e| {
                         self.bvh.closest_exit_in(p, d, e, group)
                     })
                 })
@@ -173,14 +212,42 @@ impl<'m> SdfContext<'m> {
                 missed_total += u64::from(m);
             }
         }
-        let filled = fill_missing(mesh, &mut diameter)?;
-        checkpoint(monitor, 1.0, "shape_radius")?;
-        Ok(SdfResult {
-            radius_per_vertex: diameter.into_iter().map(|d| 0.5 * d).collect(),
-            filled_vertices: filled,
-            rays_cast: n as u64 * u64::from(params.ray_count),
-            rays_missed: missed_total,
-        })
+        Ok(missed_total)
+    }
+
+    /// [`Sample::Sparse`]: rays from the samples of [`Subset`], level by level, the other
+    /// vertices interpolated along the surface ([`subset::interpolate`]). Returns the rays
+    /// missed and the vertices that cast.
+    fn cast_sparse(
+        &self,
+        samples: &ConeSamples,
+        params: &SdfParams,
+        eps: f32,
+        code: RayCode,
+        diameter: &mut [f32],
+        monitor: &dyn Monitor,
+    ) -> Result<(u64, usize)> {
+        let mut subset = Subset::new(self.mesh);
+        let mut missed = 0;
+        // Level l reports within [1 - 2^-l, 1 - 2^-(l+1)] of the stage (the level count is
+        // not known in advance), the interpolation at the end.
+        let mut lo = 0.0f32;
+        loop {
+            let new = subset.next_samples();
+            let hi = lo + 0.5 * (0.95 - lo);
+            missed += self.cast(&new, samples, params, eps, code, diameter, monitor, (lo, hi))?;
+            lo = hi;
+            if !subset.refine(&new, diameter) {
+                break;
+            }
+        }
+        checkpoint(monitor, 0.95, "shape_radius")?;
+        let mut is_sample = vec![false; diameter.len()];
+        for &v in subset.samples() {
+            is_sample[v as usize] = true;
+        }
+        subset::interpolate(self.mesh, &is_sample, diameter);
+        Ok((missed, subset.samples().len()))
     }
 }
 

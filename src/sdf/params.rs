@@ -35,6 +35,56 @@ impl Aggregate {
     }
 }
 
+/// Which vertices cast rays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sample {
+    /// [`Sample::Sparse`] on a mesh of more than [`Sample::AUTO_VERTICES`] vertices, else
+    /// [`Sample::All`] (`"auto"`, the default).
+    #[default]
+    Auto,
+    /// Every vertex (`"all"`).
+    All,
+    /// A well-spread subset, spaced by the shape radius around it, the rest interpolated
+    /// along the surface (`"sparse"`; [`crate::sdf`]'s `subset` module).
+    Sparse,
+}
+
+impl Sample {
+    /// Above this many vertices `"auto"` casts from a subset (the densest PSB model has
+    /// 25,491).
+    pub const AUTO_VERTICES: usize = 50_000;
+
+    /// Whether a mesh of `n` vertices casts from a subset.
+    pub fn is_sparse(self, n: usize) -> bool {
+        match self {
+            Sample::Auto => n > Self::AUTO_VERTICES,
+            Sample::All => false,
+            Sample::Sparse => true,
+        }
+    }
+
+    /// The name used in the Python API and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sample::Auto => "auto",
+            Sample::All => "all",
+            Sample::Sparse => "sparse",
+        }
+    }
+}
+
+impl FromStr for Sample {
+    type Err = JuncturaError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "auto" => Ok(Sample::Auto),
+            "all" => Ok(Sample::All),
+            "sparse" => Ok(Sample::Sparse),
+            _ => Err(JuncturaError::invalid("sample", format!("{s:?}"), "\"auto\", \"all\" or \"sparse\"")),
+        }
+    }
+}
+
 /// Parameters of [`crate::sdf::compute_shape_radius`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SdfParams {
@@ -52,6 +102,8 @@ pub struct SdfParams {
     /// Default 0. Another seed casts another, equally valid sample of the cone: the spread
     /// of results over seeds measures how much of a score is ray noise.
     pub ray_seed: u32,
+    /// Which vertices cast rays. Default [`Sample::Auto`].
+    pub sample: Sample,
 }
 
 impl Default for SdfParams {
@@ -62,6 +114,7 @@ impl Default for SdfParams {
             aggregate: Aggregate::Median,
             origin_offset_rel: 1e-5,
             ray_seed: 0,
+            sample: Sample::Auto,
         }
     }
 }
