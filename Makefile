@@ -13,7 +13,7 @@ WHEEL_DIR := target/wheels
 WHEEL_STAMP := $(WHEEL_DIR)/.built
 RUST_SOURCES := $(shell find src -name '*.rs') Cargo.toml Cargo.lock pyproject.toml $(wildcard python/junctura/*) scripts/blender_convert.py
 
-.PHONY: all venv wheel demo test test-rust test-py stubtest bench bench-batch evaluate evaluate-rig evaluate-invariance ray-seeds fit-cuts cross-validate fuzz lint clean
+.PHONY: all venv wheel demo test test-rust test-py stubtest bench bench-batch evaluate-sample evaluate evaluate-rig evaluate-invariance ray-seeds fit-cuts cross-validate fuzz lint clean
 all: wheel
 
 $(STAMP): requirements-dev.txt
@@ -53,6 +53,13 @@ demo: demo-blender
 bench: $(WHEEL_STAMP)
 	cargo bench --bench stages
 	$(PY) scripts/bench.py
+
+# The shape radius from a subset of the vertices (sample="sparse") against every vertex's
+# own rays, on the PSB models, a subdivided teddy and the 1M shape; then the PSB table with
+# sample="all" and "sparse" (docs/benchmarks.md).
+evaluate-sample: $(WHEEL_STAMP)
+	cargo build --release
+	$(PY) scripts/sample_error.py --psb $(PSB)
 
 # Meshes per minute of batch runs over the 80 PSB models: the CLI, local processes and a
 # two-worker Dask LocalCluster (docs/benchmarks.md).
