@@ -111,9 +111,26 @@ pub struct Hit {
     pub face: u32,
 }
 
+/// Above this many triangles the BVH is built with obvhs's `very_fast_build` preset rather
+/// than `medium_build`: on a 2M-triangle mesh it takes about half the build time, and there
+/// the build costs more than the rays it serves (most are skipped by
+/// [`crate::sdf::Sample::Auto`]); the closest exits are the same whatever the tree.
+pub const FAST_BUILD_TRIANGLES: usize = 100_000;
+
 impl MeshBvh {
-    /// Builds the BVH (obvhs "medium" preset, on the current rayon pool).
+    /// Builds the BVH on the current rayon pool: obvhs's "medium" preset, or its "very
+    /// fast" one above [`FAST_BUILD_TRIANGLES`] triangles.
     pub fn new(mesh: &TriMesh) -> Self {
+        let params = if mesh.face_count() > FAST_BUILD_TRIANGLES {
+            BvhBuildParams::very_fast_build()
+        } else {
+            BvhBuildParams::medium_build()
+        };
+        Self::with_params(mesh, params)
+    }
+
+    /// [`MeshBvh::new`] with a chosen obvhs build preset.
+    pub(crate) fn with_params(mesh: &TriMesh, params: BvhBuildParams) -> Self {
         let v = mesh.vertices();
         let faces: Vec<u32> = (0..mesh.face_count() as u32).filter(|&f| !mesh.is_degenerate(f as usize)).collect();
         let tri_of = |f: u32| {
@@ -123,7 +140,7 @@ impl MeshBvh {
         };
         let input: Vec<Triangle> = faces.iter().map(|&f| tri_of(f)).collect();
         let mut build_time = Duration::ZERO;
-        let bvh = build_cwbvh_from_tris(&input, BvhBuildParams::medium_build(), &mut build_time);
+        let bvh = build_cwbvh_from_tris(&input, params, &mut build_time);
         let face_of: Vec<u32> = bvh.primitive_indices.iter().map(|&slot| faces[slot as usize]).collect();
         let tris = bvh.primitive_indices.iter().map(|&slot| RtTriangle::from(&input[slot as usize])).collect();
         // Each closed component is a group of its own, the open ones one group together: a
@@ -299,5 +316,25 @@ mod tests {
             hits += usize::from(portable.is_some());
         }
         assert!(nonzero > 3000 && hits > 500, "the rays should meet the mesh: {nonzero} node hits, {hits} exits");
+    }
+
+    /// The two build presets give different trees and the same closest exits: every ray of
+    /// the shape radius hits the same face at the same distance.
+    #[test]
+    fn build_presets_give_the_same_exits() {
+        let (v, t) = crate::shapes::body_with_limb(1.0, 0.3, 2.5, 60, 24);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let medium = MeshBvh::with_params(&mesh, BvhBuildParams::medium_build());
+        let fast = MeshBvh::with_params(&mesh, BvhBuildParams::very_fast_build());
+        let mut rng = Rng::new(5);
+        let mut hits = 0;
+        for k in 0..mesh.vertex_count() {
+            let o = mesh.position(k);
+            let d = (-mesh.normal(k) + 0.6 * random_unit(&mut rng)).normalize_or(Vec3::X);
+            let (a, b) = (medium.closest_exit(o, d, 1e-4), fast.closest_exit(o, d, 1e-4));
+            assert_eq!(a.map(|h| (h.t.to_bits(), h.face)), b.map(|h| (h.t.to_bits(), h.face)), "vertex {k}");
+            hits += usize::from(a.is_some());
+        }
+        assert!(hits * 2 > mesh.vertex_count(), "{hits}");
     }
 }
