@@ -39,7 +39,7 @@ use super::skeleton::{self, SkeletonParams};
 use super::{Cut, ExtractParams, Found};
 use crate::descriptor::{KnnGraph, junction_descriptor_with};
 use crate::error::Result;
-use crate::loops::{AxisScanner, symmetric_eigen};
+use crate::loops::{SectionTree, symmetric_eigen};
 use crate::mesh::TriMesh;
 use glam::{DMat3, DVec3, Vec3};
 
@@ -123,8 +123,10 @@ fn cell_of(p: Vec3, cell: f32) -> (i32, i32, i32) {
 /// At most `limit` peak vertices above `floor`, by decreasing descriptor, with non-maximum
 /// suppression (radius `SUPPRESSION` f).
 fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32, limit: usize) -> Vec<u32> {
+    use rayon::slice::ParallelSliceMut;
     let mut order: Vec<u32> = (0..descriptor.len() as u32).filter(|&v| descriptor[v as usize] > floor).collect();
-    order.sort_by(|&a, &b| descriptor[b as usize].total_cmp(&descriptor[a as usize]).then(a.cmp(&b)));
+    // A total order (ties by index): the parallel sort gives the sequential one's order.
+    order.par_sort_unstable_by(|&a, &b| descriptor[b as usize].total_cmp(&descriptor[a as usize]).then(a.cmp(&b)));
     let mut kept: Vec<u32> = Vec::new();
     let mut grid: std::collections::HashMap<(i32, i32, i32), Vec<u32>> = std::collections::HashMap::new();
     let cell = quantile(f, 0.5).max(f32::MIN_POSITIVE) * SUPPRESSION;
@@ -169,123 +171,6 @@ fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32, limit
     kept
 }
 
-/// Face centroids in a uniform grid, for the faces near a point without a pass over the mesh.
-struct FaceGrid {
-    cell: f32,
-    /// The largest distance from a face's centroid to its corners.
-    bound: f32,
-    /// Per cell, the faces whose centroid lies in it, with that centroid.
-    cells: std::collections::HashMap<(i32, i32, i32), Vec<(u32, Vec3)>>,
-    /// The occupied cells' index range.
-    lo: [i32; 3],
-    hi: [i32; 3],
-}
-
-impl FaceGrid {
-    fn new(mesh: &TriMesh, cell: f32) -> Self {
-        let v = mesh.vertices();
-        let mut cells: std::collections::HashMap<(i32, i32, i32), Vec<(u32, Vec3)>> = std::collections::HashMap::new();
-        let mut bound = 0.0f32;
-        for (fi, t) in mesh.triangles().iter().enumerate() {
-            let p = t.map(|i| Vec3::from(v[i as usize]));
-            let g = (p[0] + p[1] + p[2]) / 3.0;
-            bound = bound.max(p.iter().map(|q| q.distance(g)).fold(0.0, f32::max));
-            cells.entry(cell_of(g, cell)).or_default().push((fi as u32, g));
-        }
-        let mut lo = [i32::MAX; 3];
-        let mut hi = [i32::MIN; 3];
-        for &(x, y, z) in cells.keys() {
-            for (k, c) in [x, y, z].into_iter().enumerate() {
-                lo[k] = lo[k].min(c);
-                hi[k] = hi[k].max(c);
-            }
-        }
-        FaceGrid { cell, bound, cells, lo, hi }
-    }
-
-    /// Every face whose centroid lies in a grid cell that may hold a face reaching into
-    /// the cylinder of `radius` about the axis through `center` along the unit `axis`,
-    /// over `[-half_length, half_length]`: a superset of the faces that
-    /// [`AxisScanner::from_faces`] keeps, in no particular order. A cell is skipped when its
-    /// centre is farther from the cylinder than half its diagonal plus the largest face
-    /// (a ball about `center` would gather about five times as many faces, the whole mesh
-    /// for a body-sized cut). In a cell that meets the cylinder, a face is skipped when its
-    /// centroid is farther from the cylinder than the largest face (with room for rounding:
-    /// the scanner computes the same distance from the corners relative to `center`).
-    fn near_cylinder(&self, center: Vec3, axis: Vec3, radius: f32, half_length: f32) -> Vec<u32> {
-        let slack = 0.5 * 3f32.sqrt() * self.cell + self.bound;
-        // The scanner's snapping margin is far below this.
-        let (radial_max, axial_max) = (radius + slack * 1.01, half_length * 1.01 + slack * 1.01);
-        let meets = |(x, y, z): (i32, i32, i32)| {
-            let q = (Vec3::new(x as f32, y as f32, z as f32) + 0.5) * self.cell - center;
-            let along = q.dot(axis);
-            along.abs() <= axial_max && (q - axis * along).length() <= radial_max
-        };
-        let (face_radial, face_axial) = ((radius + self.bound) * 1.01, (half_length + self.bound) * 1.01);
-        let center_size = center.abs().max_element();
-        let near = |g: Vec3| {
-            let q = g - center;
-            let along = q.dot(axis);
-            let rounding = 64.0 * f32::EPSILON * g.abs().max_element().max(center_size);
-            along.abs() <= face_axial + rounding && (q - axis * along).length() <= face_radial + rounding
-        };
-        let take = |out: &mut Vec<u32>, list: &[(u32, Vec3)]| {
-            out.extend(list.iter().filter(|&&(_, g)| near(g)).map(|&(f, _)| f));
-        };
-        let r = radius.hypot(half_length) + self.bound;
-        let index = |v: f32, k: usize| {
-            ((v / self.cell).floor().clamp(i32::MIN as f32, i32::MAX as f32) as i32).clamp(self.lo[k], self.hi[k])
-        };
-        let lo = [index(center.x - r, 0), index(center.y - r, 1), index(center.z - r, 2)];
-        let hi = [index(center.x + r, 0), index(center.y + r, 1), index(center.z + r, 2)];
-        // In i64, saturating: a query as wide as i32's cell range has 2^96 cells.
-        let volume: i64 = (0..3).map(|k| i64::from(hi[k]) - i64::from(lo[k]) + 1).fold(1, i64::saturating_mul);
-        let mut out = Vec::new();
-        if volume > self.cells.len() as i64 {
-            // A query wider than the mesh: visit the occupied cells instead (in the map's
-            // order, which varies between runs: callers sort).
-            for (&key, list) in &self.cells {
-                if meets(key) {
-                    take(&mut out, list);
-                }
-            }
-            return out;
-        }
-        for x in lo[0]..=hi[0] {
-            for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    if let Some(list) = self.cells.get(&(x, y, z))
-                        && meets((x, y, z))
-                    {
-                        take(&mut out, list);
-                    }
-                }
-            }
-        }
-        out
-    }
-
-    /// An axis scanner over the faces near its cylinder ([`AxisScanner::from_faces`] sorts
-    /// them, so the loops do not depend on the order [`FaceGrid::near_cylinder`] found
-    /// them in).
-    fn scanner<'m>(
-        &self,
-        mesh: &'m TriMesh,
-        center: Vec3,
-        axis: Vec3,
-        radius: f32,
-        half_length: f32,
-    ) -> Option<AxisScanner<'m>> {
-        // The unit axis for the cell test only: the scanner normalises `axis` itself.
-        let unit = axis.normalize_or_zero();
-        if unit == Vec3::ZERO {
-            return None;
-        }
-        let faces = self.near_cylinder(center, unit, radius, half_length);
-        AxisScanner::from_faces(mesh, &faces, center, axis, radius, half_length).ok()
-    }
-}
-
 /// The limb frame at a seed: (medial point, unit axis toward the thin side, limb radius).
 fn limb_frame(mesh: &TriMesh, f: &[f32], seed: u32, scratch: &mut Vec<f32>) -> Option<(Vec3, Vec3, f32)> {
     let reach = NEIGHBOURHOOD * f[seed as usize];
@@ -323,9 +208,9 @@ fn limb_frame(mesh: &TriMesh, f: &[f32], seed: u32, scratch: &mut Vec<f32>) -> O
 }
 
 /// The cut at a seed: the ring where the perimeter drops most from body to limb.
-fn cut_at(mesh: &TriMesh, grid: &FaceGrid, medial: Vec3, axis: Vec3, limb: f32) -> Option<crate::loops::Polyline> {
+fn cut_at(tree: &SectionTree, medial: Vec3, axis: Vec3, limb: f32) -> Option<crate::loops::Polyline> {
     let reach = SCAN_REACH * limb;
-    let scanner = grid.scanner(mesh, medial, axis, SCAN_RADIUS * limb, reach * 1.01)?;
+    let scanner = tree.scanner(medial, axis, SCAN_RADIUS * limb, reach * 1.01).ok()?;
     let offsets: Vec<f32> =
         (0..SCAN_STEPS).map(|i| -reach + 2.0 * reach * i as f32 / (SCAN_STEPS - 1) as f32).collect();
     let samples = scanner.scan(&offsets);
@@ -357,8 +242,8 @@ fn cut_at(mesh: &TriMesh, grid: &FaceGrid, medial: Vec3, axis: Vec3, limb: f32) 
 
 /// The plane cut orthogonal to the skeleton at a candidate: the ring around the skeleton
 /// point, within `SCAN_RADIUS` ring radii of it.
-fn skeleton_cut(mesh: &TriMesh, grid: &FaceGrid, c: &skeleton::Candidate) -> Option<crate::loops::Polyline> {
-    let scanner = grid.scanner(mesh, c.center, c.axis, SCAN_RADIUS * c.radius, c.radius)?;
+fn skeleton_cut(tree: &SectionTree, c: &skeleton::Candidate) -> Option<crate::loops::Polyline> {
+    let scanner = tree.scanner(c.center, c.axis, SCAN_RADIUS * c.radius, c.radius).ok()?;
     let ring = scanner.ring_at(0.0)?;
     (ring.closed && ring.len() >= 3 && !ring.self_intersects()).then_some(ring)
 }
@@ -428,14 +313,49 @@ fn at_sites(ring: &crate::loops::Polyline, values: &[f32]) -> (f32, f32) {
     (mean, *median)
 }
 
+/// Buffers of [`part_split`], reused across its calls on one thread: a side per vertex (0
+/// everywhere between calls), the vertices given a side, the two floods' queues.
+#[derive(Debug, Default)]
+struct SplitScratch {
+    side: Vec<u8>,
+    touched: Vec<u32>,
+    queues: [std::collections::VecDeque<u32>; 2],
+}
+
 /// How a loop splits its mesh: (area of the smaller side over the mesh's area, `true` when
-/// the loop separates the mesh). Floods both sides at once from the vertices next to the
-/// loop, never crossing its plane within its reach (the ring's farthest point from its
-/// centre, plus one edge), so the cost is that of the smaller side; a loop that does not
-/// separate (around a handle) is found when the floods meet.
-fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], total: f32) -> (f32, bool, f32) {
+/// the loop separates the mesh, the height of the smaller side above the loop's plane).
+/// Floods both sides at once from the vertices next to the loop, never crossing its plane
+/// within its reach (the ring's farthest point from its centre, plus one edge), so the cost
+/// is that of the smaller side; a loop that does not separate (around a handle) is found
+/// when the floods meet. `scratch` holds the per-vertex sides, reset before returning, so a
+/// call costs what it floods, not the mesh's size.
+fn part_split(
+    mesh: &TriMesh,
+    ring: &crate::loops::Polyline,
+    areas: &[f32],
+    total: f32,
+    scratch: &mut SplitScratch,
+) -> (f32, bool, f32) {
+    if scratch.side.len() != mesh.vertex_count() {
+        scratch.side = vec![0; mesh.vertex_count()];
+    }
+    let split = flood_sides(mesh, ring, areas, total, scratch);
+    for &v in &scratch.touched {
+        scratch.side[v as usize] = 0;
+    }
+    scratch.touched.clear();
+    split
+}
+
+/// [`part_split`]'s floods, leaving the sides they set in `scratch`.
+fn flood_sides(
+    mesh: &TriMesh,
+    ring: &crate::loops::Polyline,
+    areas: &[f32],
+    total: f32,
+    scratch: &mut SplitScratch,
+) -> (f32, bool, f32) {
     use crate::loops::Site;
-    use std::collections::VecDeque;
     let c = ring.centroid();
     let n = ring.plane_normal();
     let mut reach = ring.segments().map(|(a, b)| a.distance(c).max(b.distance(c))).fold(0.0f32, f32::max);
@@ -450,8 +370,10 @@ fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], tota
         let (pu, pv) = (mesh.position(u as usize), mesh.position(v as usize));
         ((pu - c).dot(n) >= 0.0) != ((pv - c).dot(n) >= 0.0) && pu.distance(c) <= reach && pv.distance(c) <= reach
     };
-    let mut side = vec![0u8; mesh.vertex_count()];
-    let mut queues = [VecDeque::new(), VecDeque::new()];
+    let SplitScratch { side, touched, queues } = scratch;
+    for q in queues.iter_mut() {
+        q.clear();
+    }
     let mut area = [0.0f32; 2];
     for site in &ring.sites {
         if let Site::Edge { a, b, .. } = *site {
@@ -459,13 +381,14 @@ fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], tota
                 let k = usize::from((mesh.position(v as usize) - c).dot(n) >= 0.0);
                 if side[v as usize] == 0 {
                     side[v as usize] = k as u8 + 1;
+                    touched.push(v);
                     area[k] += areas[v as usize];
                     queues[k].push_back(v);
                 }
             }
         }
     }
-    if queues.iter().any(VecDeque::is_empty) {
+    if queues.iter().any(std::collections::VecDeque::is_empty) {
         return (0.5, false, f32::INFINITY);
     }
     let adj = mesh.adjacency();
@@ -473,11 +396,10 @@ fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], tota
         for k in 0..2 {
             let Some(v) = queues[k].pop_front() else {
                 // The height of the part cut off above the loop's plane.
-                let height = side
+                let height = touched
                     .iter()
-                    .enumerate()
-                    .filter(|&(_, &sd)| sd == k as u8 + 1)
-                    .map(|(u, _)| (mesh.position(u) - c).dot(n).abs())
+                    .filter(|&&u| side[u as usize] == k as u8 + 1)
+                    .map(|&u| (mesh.position(u as usize) - c).dot(n).abs())
                     .fold(0.0f32, f32::max);
                 return ((area[k] / total).min(0.5), true, height);
             };
@@ -488,6 +410,7 @@ fn part_split(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], tota
                 match side[u as usize] {
                     0 => {
                         side[u as usize] = k as u8 + 1;
+                        touched.push(u);
                         area[k] += areas[u as usize];
                         queues[k].push_back(u);
                     }
@@ -508,18 +431,18 @@ pub fn candidate_cuts(
     descriptor: &[f32],
     floor_quantile: f32,
 ) -> Vec<CandidateCut> {
-    candidates_and_grid(mesh, shape_radius, None, descriptor, floor_quantile).0
+    candidates_and_sections(mesh, shape_radius, None, descriptor, floor_quantile).0
 }
 
-/// [`candidate_cuts`] and the face grid they were cut with.
+/// [`candidate_cuts`] and the face tree they were cut with.
 /// `smoothed_log` is [`smoothed_log_radius`] of `shape_radius` when the caller has it.
-fn candidates_and_grid(
-    mesh: &TriMesh,
+fn candidates_and_sections<'m>(
+    mesh: &'m TriMesh,
     shape_radius: &[f32],
     smoothed_log: Option<&[f32]>,
     descriptor: &[f32],
     floor_quantile: f32,
-) -> (Vec<CandidateCut>, FaceGrid, Vec<f32>) {
+) -> (Vec<CandidateCut>, SectionTree<'m>, Vec<f32>) {
     use rayon::prelude::*;
     let f: Vec<f32> = match smoothed_log {
         Some(g) => g.iter().map(|&x| x.exp()).collect(),
@@ -528,18 +451,13 @@ fn candidates_and_grid(
     let med = quantile(&f, 0.5);
     let floor = quantile(descriptor, floor_quantile);
     // The skeleton's level tree (one sequential sweep) is built while the other threads
-    // compute the curvature, the areas, the face grid and the seeds.
-    let (tree, ((h, areas), (grid, seeds))) = rayon::join(
+    // compute the curvature, the areas, the face tree and the seeds.
+    let (tree, ((h, areas), (sections, seeds))) = rayon::join(
         || skeleton::level_tree(mesh, &f),
         || {
             rayon::join(
                 || (crate::baselines::mean_curvature(mesh), super::vertex_areas(mesh)),
-                || {
-                    rayon::join(
-                        || FaceGrid::new(mesh, med.max(f32::MIN_POSITIVE)),
-                        || ranked_peaks(mesh, &f, descriptor, floor, MAX_SEEDS),
-                    )
-                },
+                || rayon::join(|| SectionTree::new(mesh), || ranked_peaks(mesh, &f, descriptor, floor, MAX_SEEDS)),
             )
         },
     );
@@ -550,7 +468,7 @@ fn candidates_and_grid(
                 .par_iter()
                 .map_init(Vec::new, |scratch, &seed| {
                     let (medial, axis, limb) = limb_frame(mesh, &f, seed, scratch)?;
-                    let ring = cut_at(mesh, &grid, medial, axis, limb)?;
+                    let ring = cut_at(&sections, medial, axis, limb)?;
                     Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize], 0.0))
                 })
                 .flatten()
@@ -566,7 +484,7 @@ fn candidates_and_grid(
                         skeleton::Kind::Bend => CandidateKind::Bend,
                         skeleton::Kind::Step => CandidateKind::Step,
                     };
-                    Some((kind, skeleton_cut(mesh, &grid, &c)?, c.axis, c.strength, c.wide_angle))
+                    Some((kind, skeleton_cut(&sections, &c)?, c.axis, c.strength, c.wide_angle))
                 })
                 .collect::<Vec<_>>()
         },
@@ -574,8 +492,8 @@ fn candidates_and_grid(
     raw.extend(skeleton_raw);
     let cuts = raw
         .into_par_iter()
-        .filter_map(|(kind, ring, hint, strength, wide_angle)| {
-            let (part_area, separates, height) = part_split(mesh, &ring, &areas, total_area);
+        .map_init(SplitScratch::default, |scratch, (kind, ring, hint, strength, wide_angle)| {
+            let (part_area, separates, height) = part_split(mesh, &ring, &areas, total_area, scratch);
             // A step is kept only when it cuts off a large part (before its sections are
             // scanned).
             if kind == CandidateKind::Step && !(separates && part_area >= STEP_PART) {
@@ -589,7 +507,7 @@ fn candidates_and_grid(
             }
             let p = ring.perimeter().max(f32::MIN_POSITIVE);
             let mut section_ratio = [3.0f32; 4];
-            if let Some(sc) = grid.scanner(mesh, c, n, SCAN_RADIUS * r, 2.05 * r) {
+            if let Ok(sc) = sections.scanner(c, n, SCAN_RADIUS * r, 2.05 * r) {
                 for (k, s) in sc.scan(&[-2.0 * r, -r, r, 2.0 * r]).into_iter().enumerate() {
                     if let Some(q) = s.perimeter {
                         section_ratio[k] = (q / p).min(3.0);
@@ -615,8 +533,9 @@ fn candidates_and_grid(
                 protrusion: height / r.max(f32::MIN_POSITIVE),
             })
         })
+        .flatten()
         .collect();
-    (cuts, grid, h)
+    (cuts, sections, h)
 }
 
 /// Skeleton bends at least this sharp (radians) are kept as joints whatever the classifier
@@ -741,10 +660,10 @@ const JOINT_SLIDE: f32 = 1.0;
 /// perimeter (within [`JOINT_WIDEN`]), that is to the base of the limb where it meets the
 /// body. A cut whose sections never widen within [`JOINT_SLIDE`] radii (a bend along a
 /// uniform tube: an elbow, a knee) keeps the centroid.
-fn joint_of(mesh: &TriMesh, grid: &FaceGrid, c: &CandidateCut) -> Vec3 {
+fn joint_of(tree: &SectionTree, c: &CandidateCut) -> Vec3 {
     const STEPS: usize = 20;
     let r = c.radius;
-    let Some(scanner) = grid.scanner(mesh, c.center, c.toward_thin, SCAN_RADIUS * r, 1.01 * JOINT_SLIDE * r) else {
+    let Ok(scanner) = tree.scanner(c.center, c.toward_thin, SCAN_RADIUS * r, 1.01 * JOINT_SLIDE * r) else {
         return c.center;
     };
     let p0 = c.ring.perimeter();
@@ -829,7 +748,7 @@ pub(crate) fn extract(
     params: &ExtractParams,
 ) -> Found {
     let floor = params.threshold_quantile.max(CANDIDATE_QUANTILE);
-    let (candidates, grid, h) = candidates_and_grid(mesh, shape_radius, smoothed_log, descriptor, floor);
+    let (candidates, sections, h) = candidates_and_sections(mesh, shape_radius, smoothed_log, descriptor, floor);
     let diagonal = mesh.bbox_diagonal();
     let mut scored: Vec<(f32, CandidateCut)> =
         candidates.into_iter().map(|c| (cut_score(&c, diagonal, params.removed_noise, params.cut_model), c)).collect();
@@ -871,7 +790,7 @@ pub(crate) fn extract(
     let cuts: Vec<Cut> = cuts
         .into_par_iter()
         .map(|(score, c)| {
-            let joint = Some(joint_of(mesh, &grid, &c));
+            let joint = Some(joint_of(&sections, &c));
             let ring = handle_loop(mesh, &h, &c);
             Cut { ring, region: Vec::new(), toward_thin: c.toward_thin, score, joint }
         })
@@ -912,33 +831,102 @@ mod tests {
         e.junctions.iter().map(|j| j.center).collect()
     }
 
-    /// The face grid hands a scanner a superset of the faces it keeps: a scanner built from
-    /// the grid's list keeps the same faces, in the same order, as one that tests every face,
-    /// for random cylinders, also on a copy of the mesh far from the origin (rounding).
-    #[test]
-    fn grid_scanners_keep_what_whole_mesh_scanners_keep() {
-        let (v, t) = crate::shapes::body_with_limb(1.0, 0.3, 2.5, 120, 32);
-        let far: Vec<[f32; 3]> = v.iter().map(|p| [p[0] + 1000.0, p[1] - 700.0, p[2] + 300.0]).collect();
-        let mut rng = crate::junction::Rng::new(7);
-        let mut kept = 0;
-        for vertices in [v, far] {
-            let mesh = TriMesh::new(vertices, t.clone()).unwrap();
-            let (lo, hi) = mesh.bbox();
-            let grid = FaceGrid::new(&mesh, 0.2);
-            for _ in 0..200 {
-                let center = lo + (hi - lo) * Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
-                let axis = Vec3::new(rng.normal(), rng.normal(), rng.normal());
-                let (radius, half) = (0.05 + 1.5 * rng.next_f32(), 0.05 + 2.0 * rng.next_f32());
-                let all = AxisScanner::new(&mesh, center, axis, radius, half).unwrap();
-                let from_grid = grid.scanner(&mesh, center, axis, radius, half).unwrap();
-                assert_eq!(all.face_count(), from_grid.face_count(), "{center:?} {axis:?} {radius} {half}");
-                for s in [-0.5, 0.0, 0.5] {
-                    assert_eq!(all.slice_at(s * half), from_grid.slice_at(s * half));
-                }
-                kept += all.face_count();
+    /// [`part_split`] as first written, a side per vertex allocated per call: the oracle.
+    /// How a loop splits its mesh: (area of the smaller side over the mesh's area, `true` when
+    /// the loop separates the mesh). Floods both sides at once from the vertices next to the
+    /// loop, never crossing its plane within its reach (the ring's farthest point from its
+    /// centre, plus one edge), so the cost is that of the smaller side; a loop that does not
+    /// separate (around a handle) is found when the floods meet.
+    fn part_split_simple(mesh: &TriMesh, ring: &crate::loops::Polyline, areas: &[f32], total: f32) -> (f32, bool, f32) {
+        use crate::loops::Site;
+        use std::collections::VecDeque;
+        let c = ring.centroid();
+        let n = ring.plane_normal();
+        let mut reach = ring.segments().map(|(a, b)| a.distance(c).max(b.distance(c))).fold(0.0f32, f32::max);
+        let mut longest = 0.0f32;
+        for site in &ring.sites {
+            if let Site::Edge { a, b, .. } = *site {
+                longest = longest.max(mesh.position(a as usize).distance(mesh.position(b as usize)));
             }
         }
-        assert!(kept > 10_000, "the cylinders should cut the mesh: {kept} faces in all");
+        reach += longest;
+        let blocked = |u: u32, v: u32| {
+            let (pu, pv) = (mesh.position(u as usize), mesh.position(v as usize));
+            ((pu - c).dot(n) >= 0.0) != ((pv - c).dot(n) >= 0.0) && pu.distance(c) <= reach && pv.distance(c) <= reach
+        };
+        let mut side = vec![0u8; mesh.vertex_count()];
+        let mut queues = [VecDeque::new(), VecDeque::new()];
+        let mut area = [0.0f32; 2];
+        for site in &ring.sites {
+            if let Site::Edge { a, b, .. } = *site {
+                for v in [a, b] {
+                    let k = usize::from((mesh.position(v as usize) - c).dot(n) >= 0.0);
+                    if side[v as usize] == 0 {
+                        side[v as usize] = k as u8 + 1;
+                        area[k] += areas[v as usize];
+                        queues[k].push_back(v);
+                    }
+                }
+            }
+        }
+        if queues.iter().any(VecDeque::is_empty) {
+            return (0.5, false, f32::INFINITY);
+        }
+        let adj = mesh.adjacency();
+        loop {
+            for k in 0..2 {
+                let Some(v) = queues[k].pop_front() else {
+                    // The height of the part cut off above the loop's plane.
+                    let height = side
+                        .iter()
+                        .enumerate()
+                        .filter(|&(_, &sd)| sd == k as u8 + 1)
+                        .map(|(u, _)| (mesh.position(u) - c).dot(n).abs())
+                        .fold(0.0f32, f32::max);
+                    return ((area[k] / total).min(0.5), true, height);
+                };
+                for &u in adj.neighbors(v as usize) {
+                    if blocked(v, u) {
+                        continue;
+                    }
+                    match side[u as usize] {
+                        0 => {
+                            side[u as usize] = k as u8 + 1;
+                            area[k] += areas[u as usize];
+                            queues[k].push_back(u);
+                        }
+                        s if s == 2 - k as u8 => return (0.5, false, f32::INFINITY),
+                        _ => {}
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`part_split`] with its buffers reused gives what a fresh pass over every vertex
+    /// gives, for every candidate ring of a figure (separating or not).
+    #[test]
+    fn part_split_with_reused_buffers_matches_the_simple_pass() {
+        let (v, t) = Figure::humanoid(0.3, 0.9).mesh(0.05);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let f = compute_shape_radius(&mesh, &SdfParams::default()).unwrap().radius_per_vertex;
+        let d = junctura_descriptor(&mesh, &f, 20).unwrap();
+        let areas = crate::junction::vertex_areas(&mesh);
+        let total = areas.iter().sum::<f32>();
+        let cuts = candidate_cuts(&mesh, &f, &d, 0.5);
+        assert!(cuts.len() > 20, "{} candidates", cuts.len());
+        let mut scratch = SplitScratch::default();
+        let mut separating = 0;
+        for c in &cuts {
+            let fast = part_split(&mesh, &c.ring, &areas, total, &mut scratch);
+            let simple = part_split_simple(&mesh, &c.ring, &areas, total);
+            assert_eq!(fast.0.to_bits(), simple.0.to_bits());
+            assert_eq!(fast.1, simple.1);
+            assert_eq!(fast.2.to_bits(), simple.2.to_bits());
+            separating += usize::from(fast.1);
+            assert!(scratch.side.iter().all(|&s| s == 0) && scratch.touched.is_empty());
+        }
+        assert!(separating > 10, "{separating} separating rings");
     }
 
     /// Two extractions from the same fields give the same loops, point for point (hash-map
@@ -983,18 +971,5 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// Cells of 1e-30 put a unit sphere's face centroids in cells at both ends of i32's
-    /// range, and counting the cells of a query over them overflowed (a panic with overflow
-    /// checks; without, a count of 0 and a loop over 2^96 cells). Found by the pipeline
-    /// fuzzer, with a given shape radius of 1e-30.
-    #[test]
-    fn face_grid_query_across_the_whole_cell_range_finishes() {
-        let (v, t) = crate::shapes::icosphere(1.0, 1, [0.0; 3]);
-        let mesh = TriMesh::new(v, t).unwrap();
-        let grid = FaceGrid::new(&mesh, 1e-30);
-        let faces = grid.near_cylinder(Vec3::ZERO, Vec3::Z, 2.0, 2.0);
-        assert_eq!(faces.len(), mesh.face_count());
     }
 }

@@ -16,7 +16,8 @@
 //!   [`symmetric_eigen`], a Jacobi solver exact for repeated eigenvalues.
 //! - [`AxisScanner`]: cross-sections orthogonal to a limb axis at many offsets, for the
 //!   cut-where-the-perimeter-drops method; a slice there costs a few tens of
-//!   microseconds.
+//!   microseconds. [`SectionTree`] gives the same sections of any cylinder of a mesh from
+//!   one tree of its faces, without preparing a scanner per cylinder.
 //!
 //! Symbols: the region's plane (centre, normal) → [`Pca::mean`], [`Pca::normal`]; the handle
 //! loop → the [`Polyline`] chosen by [`pick_encircling`].
@@ -31,6 +32,7 @@ mod eigen;
 mod pca;
 mod polyline;
 mod scan;
+mod section_tree;
 mod slice;
 
 pub use crease::{CreaseParams, crease_loop};
@@ -38,4 +40,5 @@ pub use eigen::{SymmetricEigen, symmetric_eigen};
 pub use pca::{Pca, RobustPcaParams, pca, robust_pca, robust_pca_with};
 pub use polyline::{Polyline, Site, pick_encircling};
 pub use scan::{AxisScanner, ScanSample};
+pub use section_tree::{SectionTree, TreeScanner};
 pub use slice::{faces_near, slice_mesh};

@@ -7,20 +7,40 @@
 //! axis than a bound (4 times the median extent) are found by two binary searches, the few
 //! longer ones by a linear pass, so a slice costs about the trace of the faces it cuts. Signs, on-plane vertices and
 //! tracing follow [`super::slice_mesh`] (the snapping tolerance is that of the plane point).
+//! The faces a slice cuts are traced in ascending face index, as [`super::slice_mesh`] traces
+//! a whole mesh: a section depends on the set of faces cut, not on how they were found
+//! ([`super::SectionTree`] finds the same set without building a scanner).
 
 use super::polyline::{Polyline, pick_encircling};
 use super::slice::{Scratch, snap, snap_tolerance, trace};
+
+/// Traces the cut faces `(face, corners, axial coordinates)` at offset `t` in ascending face
+/// index, with the coordinates relative to `t` snapped at `tol` (the order and the signs of
+/// [`AxisScanner`]'s slices, shared by [`super::SectionTree`]'s).
+pub(super) fn trace_in_face_order(
+    vertices: &[[f32; 3]],
+    cut: &mut [(u32, [u32; 3], [f32; 3])],
+    t: f32,
+    tol: f32,
+    axis: Vec3,
+    scratch: &mut Scratch,
+    out: &mut Vec<Polyline>,
+) {
+    cut.sort_unstable_by_key(|c| c.0);
+    trace(vertices, cut.iter().map(|&(_, tri, s)| (tri, s.map(|s| snap(s - t, tol)))), axis, scratch, out);
+}
 use crate::TriMesh;
 use crate::error::{JuncturaError, Result};
 use glam::Vec3;
 
 /// A face kept by the scanner: its corners, their axial coordinates and their range.
 #[derive(Debug, Clone, Copy)]
-struct ScanFace {
-    tri: [u32; 3],
-    s: [f32; 3],
-    lo: f32,
-    hi: f32,
+pub(super) struct ScanFace {
+    pub(super) face: u32,
+    pub(super) tri: [u32; 3],
+    pub(super) s: [f32; 3],
+    pub(super) lo: f32,
+    pub(super) hi: f32,
 }
 
 /// Cross-sections of a mesh by the planes orthogonal to an axis; see the module docs.
@@ -50,6 +70,58 @@ pub struct ScanSample {
     pub ring: Option<Polyline>,
     /// Its perimeter, if there is a loop.
     pub perimeter: Option<f32>,
+}
+
+/// The unit axis of a scanner's cylinder, after checking its parameters (see
+/// [`AxisScanner::new`]'s errors).
+pub(super) fn checked_frame(center: Vec3, axis: Vec3, radius: f32, half_length: f32) -> Result<Vec3> {
+    if !center.is_finite() {
+        return Err(JuncturaError::invalid("center", format!("{center:?}"), "finite coordinates"));
+    }
+    let a = axis.normalize_or_zero();
+    if a == Vec3::ZERO || !a.is_finite() {
+        return Err(JuncturaError::invalid("axis", format!("{axis:?}"), "a finite non-zero vector"));
+    }
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(JuncturaError::invalid("radius", radius, "a finite length > 0"));
+    }
+    if !(half_length.is_finite() && half_length > 0.0) {
+        return Err(JuncturaError::invalid("half_length", half_length, "a finite length > 0"));
+    }
+    Ok(a)
+}
+
+/// Face `face` as a scanner of the cylinder (`center`, unit `a`, `radius`, `half_length`,
+/// axial `margin`) keeps it: its corners' axial coordinates, or `None` for a face with a
+/// repeated corner, out of the axial range, or farther from the axis than `radius` (a
+/// bounding-sphere test).
+#[allow(clippy::too_many_arguments, reason = "the cylinder's parameters, one by one")]
+#[inline]
+pub(super) fn scan_face(
+    vertices: &[[f32; 3]],
+    triangles: &[[u32; 3]],
+    face: u32,
+    center: Vec3,
+    a: Vec3,
+    radius: f32,
+    half_length: f32,
+    margin: f32,
+) -> Option<ScanFace> {
+    let tri = triangles[face as usize];
+    if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+        return None;
+    }
+    let p = tri.map(|i| Vec3::from(vertices[i as usize]) - center);
+    let s = p.map(|q| q.dot(a));
+    let (lo, hi) = (s[0].min(s[1]).min(s[2]), s[0].max(s[1]).max(s[2]));
+    // Cut at some t in [-H, H] only if lo < t <= hi (up to the snapping margin).
+    if !(lo < half_length + margin && hi >= -half_length - margin) {
+        return None;
+    }
+    let g = (p[0] + p[1] + p[2]) / 3.0;
+    let bound = p.iter().map(|q| q.distance(g)).fold(0.0f32, f32::max);
+    let radial = (g - a * g.dot(a)).length();
+    (radial - bound <= radius).then_some(ScanFace { face, tri, s, lo, hi })
 }
 
 impl<'m> AxisScanner<'m> {
@@ -107,41 +179,14 @@ impl<'m> AxisScanner<'m> {
         radius: f32,
         half_length: f32,
     ) -> Result<Self> {
-        if !center.is_finite() {
-            return Err(JuncturaError::invalid("center", format!("{center:?}"), "finite coordinates"));
-        }
-        let a = axis.normalize_or_zero();
-        if a == Vec3::ZERO || !a.is_finite() {
-            return Err(JuncturaError::invalid("axis", format!("{axis:?}"), "a finite non-zero vector"));
-        }
-        if !(radius.is_finite() && radius > 0.0) {
-            return Err(JuncturaError::invalid("radius", radius, "a finite length > 0"));
-        }
-        if !(half_length.is_finite() && half_length > 0.0) {
-            return Err(JuncturaError::invalid("half_length", half_length, "a finite length > 0"));
-        }
+        let a = checked_frame(center, axis, radius, half_length)?;
         let vertices = mesh.vertices();
         let tol = snap_tolerance(mesh, center);
         let margin = 2.0 * (tol + 8.0 * f32::EPSILON * half_length);
         let triangles = mesh.triangles();
-        let keep = |&tri: &[u32; 3]| -> Option<ScanFace> {
-            if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-                return None;
-            }
-            let p = tri.map(|i| Vec3::from(vertices[i as usize]) - center);
-            let s = p.map(|q| q.dot(a));
-            let (lo, hi) = (s[0].min(s[1]).min(s[2]), s[0].max(s[1]).max(s[2]));
-            // Cut at some t in [-H, H] only if lo < t <= hi (up to the snapping margin).
-            if !(lo < half_length + margin && hi >= -half_length - margin) {
-                return None;
-            }
-            let g = (p[0] + p[1] + p[2]) / 3.0;
-            let bound = p.iter().map(|q| q.distance(g)).fold(0.0f32, f32::max);
-            let radial = (g - a * g.dot(a)).length();
-            (radial - bound <= radius).then_some(ScanFace { tri, s, lo, hi })
-        };
+        let keep = |face: u32| scan_face(vertices, triangles, face, center, a, radius, half_length, margin);
         let mut faces: Vec<ScanFace> = match subset {
-            None => triangles.iter().filter_map(keep).collect(),
+            None => (0..triangles.len() as u32).filter_map(keep).collect(),
             Some(list) => {
                 if let Some(&f) = list.iter().find(|&&f| f as usize >= triangles.len()) {
                     return Err(JuncturaError::invalid(
@@ -173,7 +218,7 @@ impl<'m> AxisScanner<'m> {
                     sorted.dedup();
                     sorted
                 };
-                ascending.iter().filter_map(|&f| keep(&triangles[f as usize])).collect()
+                ascending.into_iter().filter_map(keep).collect()
             }
         };
         let mut extents: Vec<f32> = faces.iter().map(|f| f.hi - f.lo).collect();
@@ -250,11 +295,16 @@ impl<'m> AxisScanner<'m> {
         let (lo, hi) = (t - 2.0 * tol, t + 2.0 * tol);
         let start = self.faces.partition_point(|f| f.lo < lo - self.extent);
         let end = self.faces.partition_point(|f| f.lo < hi);
-        let cut = self.faces[start..end.max(start)]
-            .iter()
-            .chain(&self.long_faces)
-            .filter(|f| f.lo < hi && f.hi >= lo)
-            .map(|f| (f.tri, f.s.map(|s| snap(s - t, tol))));
-        trace(self.vertices, cut, self.axis, scratch, out);
+        let mut cut = std::mem::take(&mut scratch.faces);
+        cut.clear();
+        cut.extend(
+            self.faces[start..end.max(start)]
+                .iter()
+                .chain(&self.long_faces)
+                .filter(|f| f.lo < hi && f.hi >= lo)
+                .map(|f| (f.face, f.tri, f.s)),
+        );
+        trace_in_face_order(self.vertices, &mut cut, t, tol, self.axis, scratch, out);
+        scratch.faces = cut;
     }
 }

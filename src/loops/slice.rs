@@ -168,6 +168,8 @@ pub(crate) struct Scratch {
     arc_nodes: Vec<[u32; 2]>,
     arc_used: Vec<bool>,
     chain: Vec<u32>,
+    /// The faces a scanner's slice cuts: (face, corners, axial coordinates).
+    pub(super) faces: Vec<(u32, [u32; 3], [f32; 3])>,
 }
 
 /// Cuts the faces given as `(triangle, signed distance per corner)` and appends the
