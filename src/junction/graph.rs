@@ -42,17 +42,18 @@ pub fn dijkstra(
         }
     }
     let mut out = Vec::new();
+    let (adj, lengths) = (mesh.adjacency(), mesh.edge_lengths());
     while let Some(NearestFirst(d, v)) = heap.pop() {
         if d > dist[v as usize] {
             continue;
         }
         out.push((v, d));
-        let p = mesh.position(v as usize);
-        for &w in mesh.adjacency().neighbors(v as usize) {
+        let range = adj.edge_range(v as usize);
+        for (&w, &len) in adj.neighbors(v as usize).iter().zip(&lengths[range]) {
             if allowed.is_some_and(|a| !a[w as usize]) {
                 continue;
             }
-            let nd = d + (mesh.position(w as usize) - p).length();
+            let nd = d + len;
             if nd <= max_dist && nd < dist[w as usize] {
                 dist[w as usize] = nd;
                 heap.push(NearestFirst(nd, w));
@@ -193,8 +194,72 @@ pub fn kmeans_pp(points: &[Vec3], k: usize, rng: &mut Rng) -> Vec<u32> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 mod tests {
     use super::*;
+
+    /// [`dijkstra`] as first written, each edge's length computed from the positions where
+    /// it is relaxed: the oracle of the one reading [`TriMesh::edge_lengths`].
+    fn dijkstra_simple(
+        mesh: &TriMesh,
+        sources: &[(u32, f32)],
+        allowed: Option<&[bool]>,
+        max_dist: f32,
+    ) -> Vec<(u32, f32)> {
+        let mut dist = vec![f32::INFINITY; mesh.vertex_count()];
+        let mut heap = BinaryHeap::new();
+        for &(s, d) in sources {
+            if allowed.is_none_or(|a| a[s as usize]) && d < dist[s as usize] {
+                dist[s as usize] = d;
+                heap.push(NearestFirst(d, s));
+            }
+        }
+        let mut out = Vec::new();
+        while let Some(NearestFirst(d, v)) = heap.pop() {
+            if d > dist[v as usize] {
+                continue;
+            }
+            out.push((v, d));
+            let p = mesh.position(v as usize);
+            for &w in mesh.adjacency().neighbors(v as usize) {
+                if allowed.is_some_and(|a| !a[w as usize]) {
+                    continue;
+                }
+                let nd = d + (mesh.position(w as usize) - p).length();
+                if nd <= max_dist && nd < dist[w as usize] {
+                    dist[w as usize] = nd;
+                    heap.push(NearestFirst(nd, w));
+                }
+            }
+        }
+        out
+    }
+
+    /// Same vertices, same order, same distance bits as the simple search, with and without
+    /// a mask, bounded and not, with a scratch reused across calls; also on a scaled copy
+    /// (its edge lengths are its own).
+    #[test]
+    fn dijkstra_on_stored_edge_lengths_matches_the_simple_search() {
+        let (v, t) = crate::shapes::Figure::humanoid(0.3, 0.9).mesh(0.06);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let n = mesh.vertex_count() as u32;
+        let mask: Vec<bool> = (0..n).map(|i| i % 7 != 3).collect();
+        let mut scratch = Vec::new();
+        for m in [mesh.clone(), mesh.scaled(0.25)] {
+            for (k, &reach) in [0.05f32, 0.3, f32::INFINITY].iter().enumerate() {
+                let sources = [(k as u32 * 97 % n, 0.0), (n / 2, 0.01)];
+                for allowed in [None, Some(&mask[..])] {
+                    let fast = dijkstra(&m, &sources, allowed, reach, &mut scratch);
+                    let simple = dijkstra_simple(&m, &sources, allowed, reach);
+                    assert!(fast.len() > 3);
+                    assert_eq!(fast.len(), simple.len());
+                    for (a, b) in fast.iter().zip(&simple) {
+                        assert_eq!((a.0, a.1.to_bits()), (b.0, b.1.to_bits()));
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn kmeans_separates_two_blobs_and_quantile_is_nearest_rank() {

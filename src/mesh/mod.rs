@@ -73,6 +73,8 @@ pub struct TriMesh {
     /// The input vertex each vertex stands for, when it is not its own index (a welded
     /// mesh: the lowest-index copy), so that sampling keyed by vertex does not shift.
     source_ids: Option<std::sync::Arc<Vec<u32>>>,
+    /// [`TriMesh::edge_lengths`], computed on first use.
+    edge_lengths: std::sync::OnceLock<Vec<f32>>,
 }
 
 /// Twice the area vector of a triangle (unnormalised outward normal for CCW winding).
@@ -193,6 +195,7 @@ impl TriMesh {
             bbox_max,
             diagnostics,
             source_ids: None,
+            edge_lengths: std::sync::OnceLock::new(),
         })
     }
 
@@ -260,6 +263,7 @@ impl TriMesh {
         }
         m.bbox_min *= factor;
         m.bbox_max *= factor;
+        m.edge_lengths = std::sync::OnceLock::new();
         m
     }
 
@@ -283,6 +287,24 @@ impl TriMesh {
     pub(crate) fn with_source_ids_of(mut self, other: &TriMesh) -> TriMesh {
         self.source_ids.clone_from(&other.source_ids);
         self
+    }
+
+    /// The length of every one-ring edge, `|p_j − p_i|` for each neighbour `j` of each vertex
+    /// `i` in the order of [`VertexAdjacency::neighbors`] (vertex `i`'s at
+    /// [`VertexAdjacency::edge_range`]`(i)`), every edge once per direction; computed on
+    /// first use (in parallel) and kept, so that the edge-path searches
+    /// ([`crate::junction::dijkstra`]) do not compute them again per search.
+    pub fn edge_lengths(&self) -> &[f32] {
+        use rayon::prelude::*;
+        self.edge_lengths.get_or_init(|| {
+            (0..self.vertex_count())
+                .into_par_iter()
+                .flat_map_iter(|i| {
+                    let p = self.position(i);
+                    self.adjacency.neighbors(i).iter().map(move |&j| (self.position(j as usize) - p).length())
+                })
+                .collect()
+        })
     }
 
     /// Position of vertex `i` as a [`Vec3`].

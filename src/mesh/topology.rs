@@ -1,5 +1,7 @@
 //! Mesh connectivity: connected components, edge classification, one-ring adjacency (CSR).
 
+use rayon::slice::ParallelSliceMut;
+
 /// Counts of edge kinds over the non-degenerate faces.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct EdgeInfo {
@@ -32,7 +34,7 @@ impl VertexAdjacency {
                 pairs.push((b, a));
             }
         }
-        pairs.sort_unstable();
+        pairs.par_sort_unstable();
         pairs.dedup();
         let mut offsets = vec![0u32; n + 1];
         for &(a, _) in &pairs {
@@ -49,6 +51,14 @@ impl VertexAdjacency {
     #[inline]
     pub fn neighbors(&self, i: usize) -> &[u32] {
         &self.neighbors[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// Where the neighbours of vertex `i` sit in the flat list of every vertex's neighbours
+    /// (vertex by vertex): per-edge values stored in that order (such as
+    /// [`super::TriMesh::edge_lengths`]) are read at this range.
+    #[inline]
+    pub fn edge_range(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i] as usize..self.offsets[i + 1] as usize
     }
 
     /// Number of vertices.
@@ -113,7 +123,7 @@ pub(crate) fn edge_info(triangles: &[[u32; 3]], degenerate: &[bool]) -> EdgeInfo
             e.push((a.min(b), a.max(b)));
         }
     }
-    e.sort_unstable();
+    e.par_sort_unstable();
     let mut info = EdgeInfo::default();
     let mut i = 0;
     while i < e.len() {
@@ -169,7 +179,7 @@ pub(crate) fn closed_components(
             e.push((a.min(b), a.max(b)));
         }
     }
-    e.sort_unstable();
+    e.par_sort_unstable();
     let mut closed = vec![true; components];
     let mut i = 0;
     while i < e.len() {
