@@ -26,6 +26,7 @@
 use super::graph::{dijkstra, quantile};
 use crate::mesh::TriMesh;
 use glam::Vec3;
+use rayon::slice::ParallelSliceMut;
 
 /// Level spacing in median shape radii.
 const LEVEL_STEP: f32 = 0.25;
@@ -127,7 +128,7 @@ fn face_neighbors(mesh: &TriMesh) -> Vec<[u32; 3]> {
             edges.push((a.min(b), a.max(b), f as u32, k as u8));
         }
     }
-    edges.sort_unstable();
+    edges.par_sort_unstable();
     let mut nb = vec![[u32::MAX; 3]; tris.len()];
     let mut i = 0;
     while i < edges.len() {

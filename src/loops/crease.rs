@@ -121,35 +121,36 @@ pub fn crease_loop(
             d.dot(w).atan2(d.dot(u))
         })
         .collect();
-    // Neighbours in the band with the sheet change of the edge (+1 crossing θ = π upward).
-    let links: Vec<Vec<(u32, i8, f32)>> = (0..m)
-        .map(|i| {
-            let pi_ = mesh.position(verts[i] as usize);
-            let hi = mean_curvature[verts[i] as usize];
-            adj.neighbors(verts[i] as usize)
-                .iter()
-                .filter_map(|j| {
-                    let lj = local[*j as usize];
-                    if lj == NONE {
-                        return None;
-                    }
-                    let lj = lj as usize;
-                    let turn = theta[i] + wrap(theta[lj] - theta[i]);
-                    let sheet = if turn > PI {
-                        1
-                    } else if turn <= -PI {
-                        -1
-                    } else {
-                        0
-                    };
-                    let hr = (0.5 * (hi + mean_curvature[*j as usize]) * radius).clamp(-3.0, 3.0);
-                    let cost = pi_.distance(mesh.position(*j as usize)) * (params.gain * hr).exp();
-                    Some((lj as u32, sheet, cost))
-                })
-                .collect()
-        })
-        .collect();
-    let sources: Vec<u32> = (0..m as u32).filter(|&i| links[i as usize].iter().any(|l| l.1 == 1)).collect();
+    // Neighbours in the band with the sheet change of the edge (+1 crossing θ = π upward), in
+    // one flat list (band vertex i's at link_start[i]..link_start[i + 1]).
+    let mut link_start: Vec<u32> = Vec::with_capacity(m + 1);
+    let mut link: Vec<(u32, i8, f32)> = Vec::new();
+    for i in 0..m {
+        link_start.push(link.len() as u32);
+        let pi_ = mesh.position(verts[i] as usize);
+        let hi = mean_curvature[verts[i] as usize];
+        link.extend(adj.neighbors(verts[i] as usize).iter().filter_map(|j| {
+            let lj = local[*j as usize];
+            if lj == NONE {
+                return None;
+            }
+            let lj = lj as usize;
+            let turn = theta[i] + wrap(theta[lj] - theta[i]);
+            let sheet = if turn > PI {
+                1
+            } else if turn <= -PI {
+                -1
+            } else {
+                0
+            };
+            let hr = (0.5 * (hi + mean_curvature[*j as usize]) * radius).clamp(-3.0, 3.0);
+            let cost = pi_.distance(mesh.position(*j as usize)) * (params.gain * hr).exp();
+            Some((lj as u32, sheet, cost))
+        }));
+    }
+    link_start.push(link.len() as u32);
+    let links = |i: usize| &link[link_start[i] as usize..link_start[i + 1] as usize];
+    let sources: Vec<u32> = (0..m as u32).filter(|&i| links(i as usize).iter().any(|l| l.1 == 1)).collect();
     if sources.is_empty() {
         return None;
     }
@@ -173,7 +174,7 @@ pub fn crease_loop(
                 break;
             }
             let (i, sheet) = (x % m, (x / m) as i8);
-            for &(j, change, cost) in &links[i] {
+            for &(j, change, cost) in links(i) {
                 let to = sheet + change;
                 if !(0..=1).contains(&to) {
                     continue;

@@ -3,6 +3,7 @@
 //! back), then every component whose signed volume is negative turned inside out.
 
 use glam::DVec3;
+use rayon::slice::ParallelSliceMut;
 use std::collections::VecDeque;
 
 /// Turns faces so that the two faces on every edge they alone share traverse it in
@@ -21,10 +22,16 @@ pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool
             edges.push((a.min(b), a.max(b), f as u32, a < b));
         }
     }
-    edges.sort_unstable();
+    edges.par_sort_unstable();
     // The other face of every face's edges shared by exactly two faces, and whether the two
-    // go the same way along it (then one of them must turn).
-    let mut neighbours: Vec<Vec<(u32, bool)>> = vec![Vec::new(); triangles.len()];
+    // go the same way along it (then one of them must turn): at most one per edge, so three
+    // per face, in a flat array (with their count) rather than a list per face.
+    let mut neighbours: Vec<([(u32, bool); 3], u8)> = vec![([(0, false); 3], 0); triangles.len()];
+    let mut link = |f: u32, g: u32, same: bool| {
+        let (slots, count) = &mut neighbours[f as usize];
+        slots[*count as usize] = (g, same);
+        *count += 1;
+    };
     let mut i = 0;
     while i < edges.len() {
         let mut j = i + 1;
@@ -34,8 +41,8 @@ pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool
         if j - i == 2 {
             let (x, y) = (edges[i], edges[i + 1]);
             let same = x.3 == y.3;
-            neighbours[x.2 as usize].push((y.2, same));
-            neighbours[y.2 as usize].push((x.2, same));
+            link(x.2, y.2, same);
+            link(y.2, x.2, same);
         }
         i = j;
     }
@@ -51,7 +58,8 @@ pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool
         let mut patch = Vec::new();
         while let Some(f) = queue.pop_front() {
             patch.push(f);
-            for &(g, same) in &neighbours[f as usize] {
+            let (slots, count) = &neighbours[f as usize];
+            for &(g, same) in &slots[..*count as usize] {
                 if !seen[g as usize] {
                     seen[g as usize] = true;
                     // Agree with f: turn g when they go the same way (after f's own turn).
@@ -126,6 +134,90 @@ pub(crate) fn orient_outward(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`orient_consistently`] as first written, a list of neighbours per face: the oracle of
+    /// the flat three-slot array.
+    fn orient_consistently_simple(triangles: &mut [[u32; 3]], degenerate: &[bool]) -> usize {
+        let mut edges: Vec<(u32, u32, u32, bool)> = Vec::new();
+        for (f, t) in triangles.iter().enumerate() {
+            if !degenerate[f] {
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    edges.push((a.min(b), a.max(b), f as u32, a < b));
+                }
+            }
+        }
+        edges.sort_unstable();
+        let mut neighbours: Vec<Vec<(u32, bool)>> = vec![Vec::new(); triangles.len()];
+        let mut i = 0;
+        while i < edges.len() {
+            let mut j = i + 1;
+            while j < edges.len() && edges[j].0 == edges[i].0 && edges[j].1 == edges[i].1 {
+                j += 1;
+            }
+            if j - i == 2 {
+                let (x, y) = (edges[i], edges[i + 1]);
+                neighbours[x.2 as usize].push((y.2, x.3 == y.3));
+                neighbours[y.2 as usize].push((x.2, x.3 == y.3));
+            }
+            i = j;
+        }
+        let (mut flip, mut seen) = (vec![false; triangles.len()], vec![false; triangles.len()]);
+        for start in 0..triangles.len() {
+            if seen[start] || degenerate[start] {
+                continue;
+            }
+            seen[start] = true;
+            let mut queue = VecDeque::from([start as u32]);
+            let mut patch = Vec::new();
+            while let Some(f) = queue.pop_front() {
+                patch.push(f);
+                for &(g, same) in &neighbours[f as usize] {
+                    if !seen[g as usize] {
+                        seen[g as usize] = true;
+                        flip[g as usize] = flip[f as usize] ^ same;
+                        queue.push_back(g);
+                    }
+                }
+            }
+            if 2 * patch.iter().filter(|&&f| flip[f as usize]).count() > patch.len() {
+                for f in patch {
+                    flip[f as usize] = !flip[f as usize];
+                }
+            }
+        }
+        let mut turned = 0;
+        for (t, &fl) in triangles.iter_mut().zip(&flip) {
+            if fl {
+                t.swap(1, 2);
+                turned += 1;
+            }
+        }
+        turned
+    }
+
+    /// The same faces turned as the simple version, on a figure with a pseudo-random fifth
+    /// of its faces reversed, a non-manifold fin and a degenerate face added.
+    #[test]
+    fn flat_neighbour_slots_turn_the_faces_the_lists_turn() {
+        let (v, mut t) = crate::shapes::Figure::humanoid(0.3, 0.0).mesh(0.08);
+        let mut rng = crate::junction::Rng::new(3);
+        for f in t.iter_mut() {
+            if rng.next_f32() < 0.2 {
+                f.swap(0, 1);
+            }
+        }
+        let (a, b) = (t[5][0], t[5][1]);
+        t.push([a, b, t[900][2]]);
+        t.push([a, a, b]);
+        let degenerate: Vec<bool> = t.iter().map(|f| f[0] == f[1] || f[1] == f[2] || f[0] == f[2]).collect();
+        let (mut fast, mut simple) = (t.clone(), t);
+        let turned = orient_consistently(&mut fast, &degenerate);
+        assert_eq!(turned, orient_consistently_simple(&mut simple, &degenerate));
+        assert!(turned > 100, "{turned} faces turned");
+        assert_eq!(fast, simple);
+        let _ = v;
+    }
 
     #[test]
     fn faces_turned_against_their_neighbours_are_turned_back() {

@@ -14,6 +14,7 @@
 use super::TriMesh;
 use super::convexity::{CONVEX_VOLUME_SHARE, hull_volume_shares};
 use glam::DVec3;
+use rayon::slice::ParallelSliceMut;
 use serde::Serialize;
 
 /// Components under this share of the mesh's area are small pieces.
@@ -145,7 +146,7 @@ fn boundary_loops(mesh: &TriMesh) -> usize {
             e.push((a.min(b), a.max(b)));
         }
     }
-    e.sort_unstable();
+    e.par_sort_unstable();
     let mut boundary = Vec::new();
     let mut i = 0;
     while i < e.len() {
