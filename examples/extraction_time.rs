@@ -98,6 +98,17 @@ fn read_f32(path: &std::path::Path, n: usize) -> Option<(Vec<f32>, Vec<f32>)> {
     Some((x[..n].to_vec(), x[n..].to_vec()))
 }
 
+/// CPU seconds (user and system, every thread) of this process so far, from
+/// `/proc/self/stat` (0 where there is none): on a loaded machine a steadier measure than
+/// wall time.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat.rsplit(')').next().unwrap_or("").split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
+    // utime and stime, fields 14 and 15 of stat(5), in clock ticks of 1/100 s.
+    (ticks(11) + ticks(12)) / 100.0
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let fresh = args.iter().any(|a| a == "--fresh");
@@ -141,9 +152,12 @@ fn main() {
             (a.shape_radius, a.descriptor)
         }
     };
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
     for round in 0..repeat {
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), cpu_seconds());
         let (e, _, timings) = extract(&mesh, &f, &d, &params.extract, Denoise::Auto, &Silent).unwrap();
+        wall.push(t0.elapsed().as_secs_f64());
+        cpu.push(cpu_seconds() - c0);
         let stages: Vec<String> = timings.iter().map(|(s, x)| format!("{s} {x:.3}")).collect();
         println!(
             "extract {:.3} s ({}): {} junctions, {} labelled vertices",
@@ -156,5 +170,12 @@ fn main() {
             let counters: Vec<String> = e.counters.iter().map(|(k, v)| format!("{k} {v}")).collect();
             println!("  {}", counters.join(", "));
         }
+    }
+    let median = |x: &mut Vec<f64>| {
+        x.sort_by(f64::total_cmp);
+        x[x.len() / 2]
+    };
+    if repeat > 0 {
+        println!("extract median of {repeat}: {:.4} s wall, {:.3} s cpu", median(&mut wall), median(&mut cpu));
     }
 }
