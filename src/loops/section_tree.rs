@@ -5,7 +5,7 @@
 //! The faces (those with three distinct corners) are sorted along a Morton (Z-order) curve of
 //! their centroids and grouped in leaves of [`LEAF`] consecutive faces; each level above
 //! boxes pairs of the level below, up to one root. [`SectionTree::scanner`] gives a
-//! [`TreeScanner`], which answers as [`AxisScanner::new`] on the same cylinder (the same
+//! [`TreeScanner`], which answers as [`AxisScanner::new`](super::AxisScanner::new) on the same cylinder (the same
 //! faces cut, traced in the same order, [`super::scan`]) but prepares nothing: each slice
 //! descends into the boxes that reach its slab within the cylinder, then tests their faces
 //! exactly as the scanner does. The tree is built in parallel (rayon) once per mesh.
@@ -105,10 +105,10 @@ impl<'m> SectionTree<'m> {
 
     /// A scanner of the cylinder about the axis through `center` along `axis`, of `radius`,
     /// over offsets in `[-half_length, half_length]`: the sections of
-    /// [`AxisScanner::new`] with the same arguments.
+    /// [`AxisScanner::new`](super::AxisScanner::new) with the same arguments.
     ///
     /// # Errors
-    /// Those of [`AxisScanner::new`].
+    /// Those of [`AxisScanner::new`](super::AxisScanner::new).
     ///
     /// # Examples
     /// ```
@@ -137,7 +137,7 @@ pub struct TreeScanner<'t, 'm> {
     axis: Vec3,
     radius: f32,
     half_length: f32,
-    /// Sign-snapping tolerance at `center`, as [`AxisScanner`]'s.
+    /// Sign-snapping tolerance at `center`, as [`AxisScanner`](super::AxisScanner)'s.
     tol: f32,
 }
 
@@ -152,19 +152,19 @@ impl TreeScanner<'_, '_> {
         self.center + self.axis * offset
     }
 
-    /// [`AxisScanner::slice_at`].
+    /// [`AxisScanner::slice_at`](super::AxisScanner::slice_at).
     pub fn slice_at(&self, offset: f32) -> Vec<Polyline> {
         let mut out = Vec::new();
         self.slice_into(offset, &mut Scratch::default(), &mut Vec::new(), &mut out);
         out
     }
 
-    /// [`AxisScanner::ring_at`].
+    /// [`AxisScanner::ring_at`](super::AxisScanner::ring_at).
     pub fn ring_at(&self, offset: f32) -> Option<Polyline> {
         self.ring_with(offset, &mut Scratch::default(), &mut Vec::new(), &mut Vec::new())
     }
 
-    /// [`AxisScanner::scan`].
+    /// [`AxisScanner::scan`](super::AxisScanner::scan).
     pub fn scan(&self, offsets: &[f32]) -> Vec<ScanSample> {
         let (mut scratch, mut stack, mut loops) = (Scratch::default(), Vec::new(), Vec::new());
         offsets
@@ -190,7 +190,7 @@ impl TreeScanner<'_, '_> {
         Some(loops.swap_remove(i))
     }
 
-    /// The faces [`AxisScanner`] would cut at `t` (the same test, face by face), traced in
+    /// The faces [`AxisScanner`](super::AxisScanner) would cut at `t` (the same test, face by face), traced in
     /// the same order.
     fn slice_into(&self, t: f32, scratch: &mut Scratch, stack: &mut Vec<(usize, usize)>, out: &mut Vec<Polyline>) {
         if t.is_nan() || t.abs() > self.half_length {
