@@ -604,6 +604,8 @@ def main() -> int:
     ap.add_argument("--rounds", type=int, default=3, help="interleaved 1/2-thread rounds on the teddy (default 3)")
     ap.add_argument("--no-peers", action="store_true", help="skip Embree and CGAL")
     ap.add_argument("--no-4m", action="store_true", help="skip the 4M-vertex mesh")
+    ap.add_argument("--only", nargs="*", help="run only these: teddy161 armadillo281 articulated_1m articulated_4m "
+                    "scaling")
     ap.add_argument("--json", type=Path, default=ROOT / "target" / "bench" / "bench.json")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -617,17 +619,20 @@ def main() -> int:
     results = []
     tmp = Path(tempfile.mkdtemp(prefix="junctura-bench-"))
     try:
+        want = (lambda name: not args.only or name in args.only)
         teddy = PSB / "off" / "161.off"
-        if teddy.exists():
+        if not want("teddy161"):
+            pass
+        elif teddy.exists():
             results.append(bench_mesh("teddy161", teddy, teddy, args.rounds, 3, not args.no_peers, True, tmp))
         else:
             print(f"\nno PSB folder at {PSB} (or $JUNCTURA_PSB): the teddy (PSB 161) is skipped")
         armadillo = PSB / "off" / "281.off"
-        if armadillo.exists():
+        if armadillo.exists() and want("armadillo281"):
             results.append(bench_mesh("armadillo281", armadillo, armadillo, args.rounds, 3, not args.no_peers, False, tmp))
         if not args.quick:
             for label, grid in LARGE:
-                if label == "4m" and args.no_4m:
+                if (label == "4m" and args.no_4m) or not want(f"articulated_{label}"):
                     continue
                 v, t = articulated_mesh(*grid)
                 npz, off = tmp / f"articulated_{label}.npz", tmp / f"articulated_{label}.off"
@@ -636,7 +641,7 @@ def main() -> int:
                     write_off(off, v, t)
                 results.append(bench_mesh(f"articulated_{label}", npz, off if off.exists() else None, 1, 1,
                                           not args.no_peers, False, tmp))
-            scaling = scaling_rows(tmp, results)
+            scaling = scaling_rows(tmp, results) if want("scaling") else []
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("\n" + "=" * 100)
@@ -644,7 +649,7 @@ def main() -> int:
           "Mrays/s = rays / shape radius seconds")
     for r in results:
         print("\n".join(report(r)))
-    if not args.quick:
+    if not args.quick and scaling:
         print("\n".join(scaling_report(scaling)))
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps({"machine": m, "results": results,

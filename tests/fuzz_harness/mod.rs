@@ -24,7 +24,7 @@ use junctura::TriMesh;
 use junctura::analysis::{AnalyzeParams, Denoise, DescriptorKind, analyze};
 use junctura::junction::{ExtractParams, Extraction, Method, extract_junctions};
 use junctura::progress::Silent;
-use junctura::sdf::{Aggregate, SdfParams};
+use junctura::sdf::{Aggregate, Sample, SdfParams};
 use junctura::shapes::{self, Figure};
 
 /// Vertex and index buffers may grow to these sizes through the edits (not past).
@@ -485,6 +485,8 @@ pub fn decode(data: &[u8]) -> Case {
         aggregate: if b.bool() { Aggregate::Median } else { Aggregate::WeightedMean },
         origin_offset_rel,
         ray_seed: b.u32(),
+        // The subset of the vertices on any mesh, not only dense ones, now and then.
+        sample: if b.one_in(4) { Sample::Sparse } else { Sample::Auto },
     };
     // A k near the vertex count makes the neighbour graph quadratic: only on small meshes.
     let small = vertices.len() <= 300;
