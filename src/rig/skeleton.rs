@@ -34,8 +34,12 @@ pub const MIN_BEND_DEGREES: f32 = 20.0;
 const BAND_WIDTH: f32 = 0.5;
 /// Inner joints closer than this many junction radii to the next are one.
 const BEND_GAP: f32 = 1.0;
-/// A tip joint lies this many radii of the part's junction inside the part's end.
-const TIP_INSET: f32 = 1.0;
+/// A leaf part's tip joint lies at least this many radii of the part's junction inside
+/// the part's end.
+const TIP_INSET: f32 = 2.0;
+/// ... and at least this share of the straight distance from the part's entry joint to its
+/// end inside it: a hand is about a quarter of an arm, a foot of a leg.
+const TIP_SHARE: f32 = 0.25;
 /// Smoothing passes over a part's axis before its bends are looked for.
 const AXIS_SMOOTHING: usize = 1;
 
@@ -517,7 +521,19 @@ pub fn build_skeleton(
         pts.push(end);
         let pts = smoothed(&pts, AXIS_SMOOTHING);
         let kept = simplify(&pts, BEND_TOLERANCE * e.radius);
-        let inner = bends(&pts, &kept, BEND_GAP * e.radius);
+        let mut inner = bends(&pts, &kept, BEND_GAP * e.radius);
+        // A leaf part's last joint is where its terminal segment (a hand, a foot, a head)
+        // begins, [`TIP_SHARE`] of the part's length or [`TIP_INSET`] radii from its end:
+        // the bends found within that segment (a coarse hand's or foot's wobble) are no
+        // joints of an artist's, who stops at the wrist or the ankle.
+        let leaf_end = match end_joint {
+            Some(_) => None,
+            None => Some(if end.distance(start) > 0.0 { end } else { end + Vec3::Z * e.radius }),
+        };
+        let tip_back = leaf_end.map_or(0.0, |end| (TIP_INSET * e.radius).max(TIP_SHARE * end.distance(start)));
+        if let Some(end) = leaf_end {
+            inner.retain(|b| b.distance(end) > tip_back + BEND_GAP * e.radius);
+        }
         let stem = sk.names[e.joint as usize].clone();
         let mut chain = vec![e.joint];
         for (m, b) in inner.into_iter().enumerate() {
@@ -530,12 +546,12 @@ pub fn build_skeleton(
         match end_joint {
             Some(ce) => chain.push(ce),
             None => {
-                let end =
-                    if end.distance(*pts.first().unwrap_or(&start)) > 0.0 { end } else { end + Vec3::Z * e.radius };
-                // The tip joint stays a radius inside the end (where an artist's last joint
-                // is, not the surface's extremity), on the last segment.
+                let end = leaf_end.unwrap_or(start + Vec3::Z * e.radius);
+                // The tip joint: where the terminal segment begins (where an artist's last
+                // joint is, not the surface's extremity), on the last segment, at most
+                // halfway back to the joint before it.
                 let prev = sk.joints[*chain.last().unwrap_or(&e.joint) as usize];
-                let back = (TIP_INSET * e.radius).min(0.5 * end.distance(prev));
+                let back = tip_back.min(0.5 * end.distance(prev));
                 let end = end + (prev - end).normalize_or_zero() * back;
                 sk.joints.push(end);
                 sk.parent.push(*chain.last().unwrap_or(&e.joint) as i32);
