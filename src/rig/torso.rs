@@ -17,8 +17,9 @@ use glam::{DMat3, DVec3, Vec3};
 pub const LEVEL_MERGE: f32 = 1.0;
 /// Two levels farther apart than this many junction radii get [`SPINE_JOINTS`] between them.
 pub const SPINE_GAP: f32 = 3.0;
-/// Joints between two distant levels.
-pub const SPINE_JOINTS: usize = 1;
+/// Joints between two distant levels (a rigger's spine between the hips and the chest:
+/// two, as `Spine`, `Spine1`, `Spine2` over three bones).
+pub const SPINE_JOINTS: usize = 2;
 
 /// Where a part leaves the root part: its entry joint, the radius of its junction and the
 /// area of everything below it.
@@ -131,8 +132,8 @@ mod tests {
     use super::*;
 
     /// A box 1 × 4 × 1 along y, legs attached at y = −1.8, arms at y = 1.5, a head at 2:
-    /// the chain runs from the legs' level through one spine joint to the arms' and the
-    /// head's, each on the box's axis.
+    /// the chain runs from the legs' level through [`SPINE_JOINTS`] evenly spaced spine
+    /// joints to the arms' and the head's, each on the box's axis.
     #[test]
     fn levels_along_a_box_make_a_spine_from_the_heavier_end() {
         let (v, t) = crate::shapes::cube(12);
@@ -145,8 +146,10 @@ mod tests {
             [att(-0.3, -1.8, 2.0), att(0.3, -1.8, 2.0), att(-0.5, 1.5, 1.0), att(0.5, 1.5, 1.0), att(0.0, 2.0, 1.0)];
         let chain = torso_chain(&mesh, &member, &areas, &attachments).unwrap();
         let ys: Vec<f32> = chain.iter().map(|p| p.y).collect();
-        assert_eq!(chain.len(), 4, "{ys:?}");
-        for (got, want) in ys.iter().zip([-1.8, -0.15, 1.5, 2.0]) {
+        assert_eq!(chain.len(), 3 + SPINE_JOINTS, "{ys:?}");
+        let spine = (1..=SPINE_JOINTS).map(|s| -1.8 + 3.3 * s as f32 / (SPINE_JOINTS + 1) as f32);
+        let want: Vec<f32> = std::iter::once(-1.8).chain(spine).chain([1.5, 2.0]).collect();
+        for (got, want) in ys.iter().zip(want) {
             assert!((got - want).abs() < 0.35, "{ys:?}");
         }
         for p in &chain {
