@@ -152,8 +152,10 @@ mod tests {
         for (got, want) in ys.iter().zip(want) {
             assert!((got - want).abs() < 0.35, "{ys:?}");
         }
+        // Within a tenth of the box's width: the cube's triangles split every grid square
+        // the same way, so the vertex areas (and a slab's centroid) lean to one side.
         for p in &chain {
-            assert!(p.x.abs() < 0.05 && p.z.abs() < 0.05, "off the axis: {p}");
+            assert!(p.x.abs() < 0.1 && p.z.abs() < 0.1, "off the axis: {p}");
         }
         // Heavier arms: the chain starts at their end.
         let heavy_top = [attachments[0], attachments[1], att(-0.5, 1.5, 5.0), att(0.5, 1.5, 5.0)];
