@@ -333,3 +333,28 @@ fn the_rig_reads_back_in_rignets_format() {
         assert!(a.distance(*b) < 1e-5);
     }
 }
+
+/// A long straight limb on a ball (10 limb radii): its tip joint is where an artist's last
+/// joint is, a hand's length inside the end (at least two limb radii, about a quarter of the
+/// limb), not at the extremity; the straight limb gets no bend.
+#[test]
+fn a_long_limb_ends_where_its_terminal_segment_begins() {
+    let (body, limb, length) = (1.0f32, 0.2f32, 3.0f32);
+    let (v, t) = junctura::shapes::body_with_limb(body, limb, length, 240, 40);
+    let mesh = TriMesh::new(v, t).unwrap();
+    let a = analyze(&mesh, &AnalyzeParams::new(), &Silent).unwrap();
+    let rig = build_rig(&mesh, &a.extraction, &a.shape_radius, None).unwrap();
+    check_tree_and_skin(&rig, mesh.vertex_count());
+    let sk = &rig.skeleton;
+    let tips: Vec<usize> = (0..sk.names.len()).filter(|&j| sk.names[j].ends_with("_tip")).collect();
+    assert_eq!(tips.len(), 1, "{:?}", sk.names);
+    let tip = sk.joints[tips[0]];
+    let entry = sk.joints[sk.parent[tips[0]] as usize];
+    assert!(sk.names.iter().all(|n| !n.contains("_bend")), "a straight limb bends: {:?}", sk.names);
+    let limb_length = length - (body * body - limb * limb).sqrt();
+    let inside = length - tip.z;
+    assert!(tip.x.hypot(tip.y) < 0.5 * limb, "tip {tip} off the limb's axis");
+    assert!(inside >= 2.0 * limb, "tip {tip} only {inside} inside the end");
+    assert!(inside <= 0.4 * limb_length, "tip {tip} {inside} inside a limb {limb_length} long");
+    assert!(entry.z < 0.5 * (length + body), "the tip hangs from the limb's entry joint {entry}");
+}
