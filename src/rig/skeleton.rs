@@ -1,7 +1,7 @@
 //! A skeleton from the part graph ([`super::parts`]): a joint at every junction's joint
-//! position, inner joints where a part's medial axis bends, a tip joint at the end of every
-//! leaf part, the root at the central part; bones from each joint to the next along the
-//! parts' axes.
+//! position, inner joints where a part's medial axis bends, a tip joint where every leaf
+//! part's terminal segment (a hand, a foot, a head) begins, the root at the central part;
+//! bones from each joint to the next along the parts' axes.
 //!
 //! - The root part is the one whose removal leaves the most balanced pieces (the largest
 //!   piece left is the smallest), or the caller's.
