@@ -34,6 +34,10 @@ pub const COARSEST: f32 = 1.0 / 16.0;
 /// share of the smallest (a crease, a junction's fillet), down to the finest cells.
 pub const VARIATION: f32 = 0.3;
 
+/// The deepest level: its cells cast from every vertex whatever their edge (a mesh whose
+/// edges are all near zero long never gets cells under two of them).
+pub const MAX_LEVELS: u32 = 24;
+
 /// Jacobi passes relaxing the interpolated values between the samples.
 pub const RELAX_PASSES: usize = 24;
 
@@ -108,7 +112,7 @@ impl<'m> Subset<'m> {
     /// [`Subset::samples`]: [`Subset::refine`] adds them).
     pub(crate) fn next_samples(&self) -> Vec<u32> {
         let h = self.edge(self.level);
-        let all = h < self.finest;
+        let all = h < self.finest || self.level >= MAX_LEVELS;
         let cells = self.cells();
         let mut out: Vec<u32> = cells
             .par_iter()
@@ -148,7 +152,7 @@ impl<'m> Subset<'m> {
         }
         self.samples.extend_from_slice(new);
         let h = self.edge(self.level);
-        if h < self.finest {
+        if h < self.finest || self.level >= MAX_LEVELS {
             self.active.clear();
             return false;
         }
@@ -374,6 +378,19 @@ mod tests {
             p
         };
         assert_eq!(points(&TriMesh::new(v, t).unwrap()), points(&TriMesh::new(v2, t2).unwrap()));
+    }
+
+    /// A mesh whose vertices all coincide (no valid ray anywhere, every cell split) ends
+    /// at the deepest level with every vertex cast, and the shape radius reports no
+    /// interior rather than looping.
+    #[test]
+    fn a_point_like_mesh_ends() {
+        let v = vec![[1.0f32, 2.0, 3.0]; 4];
+        let t = vec![[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
+        let Ok(mesh) = TriMesh::new(v, t) else { return };
+        let params = SdfParams { sample: Sample::Sparse, ..SdfParams::default() };
+        let r = SdfContext::new(&mesh).compute(&params, &crate::progress::Silent);
+        assert!(r.is_err() || r.unwrap().radius_per_vertex.iter().all(|x| x.is_finite()));
     }
 
     /// Sample::Auto casts from every vertex of a small mesh.
