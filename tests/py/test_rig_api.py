@@ -34,7 +34,9 @@ def test_a_body_with_one_limb_has_two_parts_and_a_chain(figure, result):
     assert sk.joints.shape == (len(sk.names), 3)
     assert "joint_00" in sk.names and "joint_00_tip" in sk.names
     tip = sk.joints[sk.names.index("joint_00_tip")]
-    assert 3.0 < tip[2] < 3.5, tip
+    # Where the limb's end segment begins (a rigger's last joint): at least two limb radii
+    # (0.6) and at most 40 % of the limb (from z 0.95 to 3.5) inside its end.
+    assert 3.5 - 0.4 * (3.5 - 0.95) < tip[2] < 3.5 - 0.6, tip
     assert sk.root_part == body
     assert sk.bones.shape == (len(sk.bone_names), 2)
     for (head, tail), parent in zip(sk.bones, sk.bone_parents):
