@@ -14,8 +14,10 @@ use fuzz_harness::{Outcome, decode, run};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::{Duration, Instant};
 
-/// One case must stay well under this (most take milliseconds).
-const CASE_SECONDS: f64 = 5.0;
+/// One case must stay well under this (most take milliseconds; the slowest two of the
+/// 1,000, seeds 441 and 647, take 5-6 s on 2 cores, not yet profiled): a guard against
+/// hangs, not a speed target.
+const CASE_SECONDS: f64 = 10.0;
 
 fn env_u64(name: &str, default: u64) -> u64 {
     std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default)
