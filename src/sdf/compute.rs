@@ -229,8 +229,8 @@ impl<'m> SdfContext<'m> {
     ) -> Result<(u64, usize)> {
         let mut subset = Subset::new(self.mesh);
         let mut missed = 0;
-        // Level l reports within [1 - 2^-l, 1 - 2^-(l+1)] of the stage (the level count is
-        // not known in advance), the interpolation at the end.
+        // Each level reports within the first half of what is left below 0.95 of the stage
+        // (the level count is not known in advance); the interpolation fills the rest.
         let mut lo = 0.0f32;
         loop {
             let new = subset.next_samples();

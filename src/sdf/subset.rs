@@ -196,18 +196,10 @@ impl<'m> Subset<'m> {
 
 /// The mean length of the mesh's edges (each counted once).
 pub(crate) fn mean_edge_length(mesh: &TriMesh) -> f32 {
-    let adj = mesh.adjacency();
-    let (sum, count) = (0..mesh.vertex_count())
-        .into_par_iter()
-        .map(|i| {
-            let p = mesh.position(i);
-            adj.neighbors(i)
-                .iter()
-                .filter(|&&j| j as usize > i)
-                .fold((0.0f64, 0u64), |(s, c), &j| (s + f64::from(p.distance(mesh.position(j as usize))), c + 1))
-        })
-        .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-    if count == 0 { 0.0 } else { (sum / count as f64) as f32 }
+    // Every edge is listed once per direction: the mean over the list is the mean per edge.
+    let lengths = mesh.edge_lengths();
+    let sum: f64 = lengths.par_iter().map(|&l| f64::from(l)).sum();
+    if lengths.is_empty() { 0.0 } else { (sum / lengths.len() as f64) as f32 }
 }
 
 /// Fills every non-sample entry of `d` (NaN there, or anything) from the samples along the
@@ -219,6 +211,7 @@ pub(crate) fn interpolate(mesh: &TriMesh, is_sample: &[bool], d: &mut [f32]) {
     use std::collections::BinaryHeap;
     let n = mesh.vertex_count();
     let adj = mesh.adjacency();
+    let lengths = mesh.edge_lengths();
     let held: Vec<bool> = (0..n).map(|v| is_sample[v] && !d[v].is_nan()).collect();
     let mut dist = vec![f32::INFINITY; n];
     let mut heap = BinaryHeap::new();
@@ -235,10 +228,10 @@ pub(crate) fn interpolate(mesh: &TriMesh, is_sample: &[bool], d: &mut [f32]) {
         if dv > dist[v] {
             continue;
         }
-        let p = mesh.position(v);
-        for &j in adj.neighbors(v) {
+        let range = adj.edge_range(v);
+        for (&j, &l) in adj.neighbors(v).iter().zip(&lengths[range]) {
             let j = j as usize;
-            let dj = dv + p.distance(mesh.position(j));
+            let dj = dv + l;
             if dj < dist[j] {
                 dist[j] = dj;
                 d[j] = d[v];
