@@ -507,7 +507,7 @@ def report(res: dict) -> list[str]:
         for t, c in res["cli"].items():
             s = c["seconds"]
             lines.append(f"  CLI `junctura analyze`, {t} thread(s): read {s['read']:.3f}, validate {s['validate']:.3f}, "
-                         f"bvh {s['bvh']:.3f}, shape radius {s['shape_radius']:.3f}, paper descriptor {s['descriptor']:.3f} s"
+                         f"shape radius with the BVH {s['shape_radius']:.3f}, paper descriptor {s['descriptor']:.3f} s"
                          f" (Python shape radius / CLI = {a[t]['timings']['shape_radius'] / s['shape_radius']:.2f})")
     if "embree" in res:
         e = res["embree"]

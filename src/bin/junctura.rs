@@ -746,6 +746,7 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
             "id": id, "vertices": mesh.vertex_count(), "junctions": s.centres, "seconds": seconds,
             "attachments": s.attachments, "attachments_found": s.attachments_found,
             "centres_near_joint": s.centres_near_joint, "attachment_distance": s.attachment_distance,
+            "attachment_names": s.attachment_names, "centres": c.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
             "skeleton": {
                 "cd_j2j": k.cd_j2j, "cd_j2b": k.cd_j2b, "cd_b2b": k.cd_b2b,
                 "joints": k.joints.0, "joints_found": k.joints.1,

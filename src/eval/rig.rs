@@ -288,6 +288,8 @@ pub struct JunctionRigScore {
     /// Per attachment joint, the distance to the nearest centre over the diagonal
     /// (infinite without centres).
     pub attachment_distance: Vec<f32>,
+    /// Per attachment joint, its name in the merged rig (the group's joint nearest the root).
+    pub attachment_names: Vec<String>,
 }
 
 impl JunctionRigScore {
@@ -308,6 +310,7 @@ impl JunctionRigScore {
             centres: centres.len(),
             centres_near_joint,
             attachment_distance,
+            attachment_names: att.iter().map(|&a| merged.names[a].clone()).collect(),
         }
     }
 

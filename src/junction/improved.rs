@@ -171,8 +171,33 @@ fn ranked_peaks(mesh: &TriMesh, f: &[f32], descriptor: &[f32], floor: f32, limit
     kept
 }
 
-/// The limb frame at a seed: (medial point, unit axis toward the thin side, limb radius).
-fn limb_frame(mesh: &TriMesh, f: &[f32], seed: u32, scratch: &mut Vec<f32>) -> Option<(Vec3, Vec3, f32)> {
+/// The limb frame at a seed: where the limb's medial axis is and which way it runs.
+#[derive(Debug, Clone, Copy)]
+struct LimbFrame {
+    /// Medial point of the seed's thin side.
+    medial: Vec3,
+    /// Unit axis toward the thin side: the least-variance direction of the thin side's
+    /// normals (orthogonal to a tube's axis).
+    axis: Vec3,
+    /// Limb radius: the thin side's median shape radius.
+    limb: f32,
+    /// On a flat limb (an ear, a fin, a flipper: the thin side's normals mostly along one
+    /// direction, [`PLATE`]), the unit direction in its plane from the thick side's
+    /// centroid to the thin side's: the axis of the cut looked for when the tube's fails.
+    /// `None` on a tube.
+    plate: Option<Vec3>,
+}
+
+/// The thin side of a seed is a plate when its normals' second moment across their main
+/// direction is below this share of the moment along it (a tube's two are equal; the
+/// seeds on Suzanne's ears give 0.05-0.85, those on the coarsest one mostly 0.15-0.25).
+const PLATE: f32 = 0.3;
+/// A flat limb is as wide as several times its thickness: its cut is looked for with the
+/// scanner this many times wider, in turn, until one finds a ring.
+const PLATE_WIDENING: [f32; 3] = [3.0, 6.0, 12.0];
+
+/// The limb frame at a seed ([`LimbFrame`]).
+fn limb_frame(mesh: &TriMesh, f: &[f32], seed: u32, scratch: &mut Vec<f32>) -> Option<LimbFrame> {
     let reach = NEIGHBOURHOOD * f[seed as usize];
     let nb = dijkstra(mesh, &[(seed, 0.0)], None, reach, scratch);
     if nb.len() < 12 {
@@ -199,12 +224,28 @@ fn limb_frame(mesh: &TriMesh, f: &[f32], seed: u32, scratch: &mut Vec<f32>) -> O
     let thick_c = thick.iter().map(|&v| mesh.position(v as usize)).sum::<Vec3>() / thick.len() as f32;
     let eig = symmetric_eigen(cov);
     let mut axis: DVec3 = eig.vectors[2];
-    if axis.dot((thin_c - thick_c).as_dvec3()) < 0.0 {
+    let outward = thin_c - thick_c;
+    if axis.dot(outward.as_dvec3()) < 0.0 {
         axis = -axis;
     }
     let limb = quantile(&thin.iter().map(|&v| f[v as usize]).collect::<Vec<_>>(), 0.5);
     let axis = axis.as_vec3().normalize_or_zero();
-    (axis != Vec3::ZERO && limb > 0.0).then_some((medial, axis, limb))
+    let toward = outward.normalize_or_zero();
+    let n = eig.vectors[0].as_vec3().normalize_or_zero();
+    let in_plane = (toward - n * n.dot(toward)).normalize_or_zero();
+    let plate = (eig.values[1] < f64::from(PLATE) * eig.values[0] && in_plane != Vec3::ZERO).then_some(in_plane);
+    (axis != Vec3::ZERO && limb > 0.0).then_some(LimbFrame { medial, axis, limb, plate })
+}
+
+/// The cut of a seed's limb: [`cut_at`] along its axis, and on a flat limb that finds none,
+/// along the direction in its plane with the scanner widened ([`PLATE_WIDENING`]).
+/// Returns the ring, the axis it was cut along and whether it is a flat limb's.
+fn limb_cut(tree: &SectionTree, frame: &LimbFrame) -> Option<(crate::loops::Polyline, Vec3, bool)> {
+    if let Some(ring) = cut_at(tree, frame.medial, frame.axis, frame.limb) {
+        return Some((ring, frame.axis, false));
+    }
+    let along = frame.plate?;
+    PLATE_WIDENING.iter().find_map(|&k| Some((cut_at(tree, frame.medial, along, k * frame.limb)?, along, true)))
 }
 
 /// The cut at a seed: the ring where the perimeter drops most from body to limb.
@@ -291,6 +332,8 @@ pub struct CandidateCut {
     /// How far the part the loop cuts off reaches beyond the loop's plane, over the loop's
     /// radius (infinite when the loop does not separate the mesh).
     pub protrusion: f32,
+    /// Whether the cut is a flat limb's, found along its plane ([`LimbFrame::plate`]).
+    pub flat: bool,
 }
 
 /// The values interpolated at a slice's sites: their mean and their median.
@@ -467,9 +510,9 @@ fn candidates_and_sections<'m>(
             seeds
                 .par_iter()
                 .map_init(Vec::new, |scratch, &seed| {
-                    let (medial, axis, limb) = limb_frame(mesh, &f, seed, scratch)?;
-                    let ring = cut_at(&sections, medial, axis, limb)?;
-                    Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize], 0.0))
+                    let frame = limb_frame(mesh, &f, seed, scratch)?;
+                    let (ring, axis, flat) = limb_cut(&sections, &frame)?;
+                    Some((CandidateKind::Peak, ring, axis, descriptor[seed as usize], 0.0, flat))
                 })
                 .flatten()
                 .collect::<Vec<_>>()
@@ -484,7 +527,7 @@ fn candidates_and_sections<'m>(
                         skeleton::Kind::Bend => CandidateKind::Bend,
                         skeleton::Kind::Step => CandidateKind::Step,
                     };
-                    Some((kind, skeleton_cut(&sections, &c)?, c.axis, c.strength, c.wide_angle))
+                    Some((kind, skeleton_cut(&sections, &c)?, c.axis, c.strength, c.wide_angle, false))
                 })
                 .collect::<Vec<_>>()
         },
@@ -492,7 +535,7 @@ fn candidates_and_sections<'m>(
     raw.extend(skeleton_raw);
     let cuts = raw
         .into_par_iter()
-        .map_init(SplitScratch::default, |scratch, (kind, ring, hint, strength, wide_angle)| {
+        .map_init(SplitScratch::default, |scratch, (kind, ring, hint, strength, wide_angle, flat)| {
             let (part_area, separates, height) = part_split(mesh, &ring, &areas, total_area, scratch);
             // A step is kept only when it cuts off a large part (before its sections are
             // scanned).
@@ -531,6 +574,7 @@ fn candidates_and_sections<'m>(
                 part_area,
                 separates,
                 protrusion: height / r.max(f32::MIN_POSITIVE),
+                flat,
             })
         })
         .flatten()
@@ -679,12 +723,21 @@ fn joint_of(tree: &SectionTree, c: &CandidateCut) -> Vec3 {
     c.center
 }
 
+/// A crease loop whose perimeter is below this share of its planar section's has slipped off
+/// the limb (on a flat limb, around the centre of the section through a few faces of one
+/// side) and is replaced by the section.
+const CREASE_MIN_PERIMETER: f32 = 0.5;
+
 /// The handle loop output for a candidate: its planar section moved onto the crease near it
 /// ([`crate::loops::crease_loop`], with the mesh's mean curvature `h`), or the section
-/// itself where the band around it holds no loop around the axis.
+/// itself where the band around it holds no loop around the axis, or only one much shorter
+/// than the section ([`CREASE_MIN_PERIMETER`]).
 #[doc(hidden)]
 pub fn handle_loop(mesh: &TriMesh, h: &[f32], c: &CandidateCut) -> crate::loops::Polyline {
-    let simple = |l: &crate::loops::Polyline| !l.self_intersects_in_plane(c.toward_thin) && !l.self_intersects();
+    let min_perimeter = CREASE_MIN_PERIMETER * c.ring.perimeter();
+    let simple = |l: &crate::loops::Polyline| {
+        l.perimeter() >= min_perimeter && !l.self_intersects_in_plane(c.toward_thin) && !l.self_intersects()
+    };
     crate::loops::crease_loop(mesh, h, &c.ring, c.toward_thin, c.radius, &crate::loops::CreaseParams::default())
         // Seen along the limb's axis a loop must not cross itself: a path along the edges of
         // a coarse or pinched surface that folds back has its small loops cut out
@@ -716,6 +769,10 @@ const DESCRIPTOR_FLOOR: f32 = 0.002;
 /// The part a cut takes off must reach at least this many loop radii beyond its plane: a
 /// cap flatter than that (a sphere's cap, a cube's corner) is not a part.
 const MIN_PROTRUSION: f32 = 0.3;
+/// A flat limb's cut ([`CandidateCut::flat`]) must cut off a part reaching at least this
+/// many loop radii beyond it: an ear or a fin sticks out, while the flat cuts found on the
+/// PSB's vases (a foot, a lip: 0.5-1.0) and hands do not.
+const FLAT_PROTRUSION: f32 = 1.5;
 
 /// Whether a candidate's loop lies on the parts junctions are looked for on
 /// ([`crate::mesh::parts`]: not on a small piece, a shell or a convex piece).
@@ -736,7 +793,8 @@ fn on_parts(mesh: &TriMesh, searched: &[bool], c: &CandidateCut) -> bool {
 /// skipped), featureless shapes get no junction.
 fn has_evidence(c: &CandidateCut) -> bool {
     let bend = c.kind == CandidateKind::Bend && c.separates;
-    c.protrusion >= MIN_PROTRUSION && (c.descriptor >= DESCRIPTOR_FLOOR || bend)
+    let protrusion = if c.flat { FLAT_PROTRUSION } else { MIN_PROTRUSION };
+    c.protrusion >= protrusion && (c.descriptor >= DESCRIPTOR_FLOOR || bend)
 }
 
 /// See the module docs.
@@ -778,11 +836,18 @@ pub(crate) fn extract(
             None if score < CUT_THRESHOLD => break,
             _ => {}
         }
-        if kept.iter().any(|&(kc, kr): &(Vec3, f32)| kc.distance(c.center) < CUT_DUPLICATE * c.radius.max(kr)) {
+        // A flat limb's section is long and thin: its reach is its farthest point, not its
+        // mean radius (two cuts of one ear are otherwise kept one above the other).
+        let reach = if c.flat {
+            c.ring.points.iter().map(|&p| c.center.distance(Vec3::from(p))).fold(c.radius, f32::max)
+        } else {
+            c.radius
+        };
+        if kept.iter().any(|&(kc, kr): &(Vec3, f32)| kc.distance(c.center) < CUT_DUPLICATE * reach.max(kr)) {
             duplicates += 1;
             continue;
         }
-        kept.push((c.center, c.radius));
+        kept.push((c.center, reach));
         cuts.push((score, c));
     }
     // The joints stay on the planar cut's axis.
