@@ -772,7 +772,7 @@ const MIN_PROTRUSION: f32 = 0.3;
 /// A flat limb's cut ([`CandidateCut::flat`]) must cut off a part reaching at least this
 /// many loop radii beyond it: an ear or a fin sticks out, while the flat cuts found on the
 /// PSB's vases (a foot, a lip: 0.5-1.0) and hands do not.
-const FLAT_PROTRUSION: f32 = 1.5;
+const FLAT_PROTRUSION: f32 = 1.2;
 
 /// Whether a candidate's loop lies on the parts junctions are looked for on
 /// ([`crate::mesh::parts`]: not on a small piece, a shell or a convex piece).
