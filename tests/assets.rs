@@ -287,3 +287,39 @@ fn a_low_poly_figure_gets_its_limbs() {
             .unwrap();
     assert_eq!(e, a.extraction);
 }
+
+/// A head (a sphere of radius 1) with two flat ears: rounded plates 1.1 long, 0.8 wide and
+/// 0.14 thick, sticking out of its sides, and a coarse copy of the same surface. The ear's
+/// thickness is its shape radius, so a cut across it at that radius finds no ring: each ear
+/// is cut along its plane, where it meets the head, and nothing else is a junction.
+#[test]
+fn flat_ears_are_junctions_where_they_meet_the_head() {
+    use junctura::shapes::{mesh_implicit, smooth_min};
+    // A box of half-sizes `h` about `c`, rounded by `r` (its signed distance).
+    let rounded_box = |p: Vec3, c: Vec3, h: Vec3, r: f32| {
+        let q = (p - c).abs() - h + Vec3::splat(r);
+        q.max(Vec3::ZERO).length() + q.max_element().min(0.0) - r
+    };
+    let half = Vec3::new(0.55, 0.07, 0.4);
+    let field = |p: Vec3| {
+        let head = p.length() - 1.0;
+        let left = rounded_box(p, Vec3::new(-1.4, 0.0, 0.3), half, 0.05);
+        let right = rounded_box(p, Vec3::new(1.4, 0.0, 0.3), half, 0.05);
+        smooth_min(smooth_min(head, left, 0.1), right, 0.1)
+    };
+    let (lo, hi) = (Vec3::new(-2.1, -1.2, -1.2), Vec3::new(2.1, 1.2, 1.2));
+    for cell in [0.035f32, 0.07] {
+        let (v, t) = mesh_implicit(&field, lo, hi, cell);
+        let a = run(v.clone(), t);
+        let c = centres(&a);
+        assert_eq!(c.len(), 2, "cell {cell}: {} vertices, junctions at {c:?}", v.len());
+        for side in [-1.0f32, 1.0] {
+            // The ear meets the head at |x| of about 0.95 (the sphere at the ear's height).
+            let ear = c.iter().find(|p| p.x * side > 0.0);
+            assert!(
+                ear.is_some_and(|p| (0.75..1.3).contains(&p.x.abs()) && p.y.abs() < 0.2 && (p.z - 0.3).abs() < 0.3),
+                "cell {cell}: no junction at the ear on side {side}: {c:?}"
+            );
+        }
+    }
+}

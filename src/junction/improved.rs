@@ -773,6 +773,10 @@ const MIN_PROTRUSION: f32 = 0.3;
 /// many loop radii beyond it: an ear or a fin sticks out, while the flat cuts found on the
 /// PSB's vases (a foot, a lip: 0.5-1.0) and hands do not.
 const FLAT_PROTRUSION: f32 = 1.2;
+/// ... and its mean descriptor must be at least this: a wider scanner finds a ring anywhere
+/// along a plate, also far from the seed, where the shape radius no longer changes (0.005-0.036
+/// there, 0.09-0.2 where ears meet a head).
+const FLAT_DESCRIPTOR: f32 = 0.04;
 
 /// Whether a candidate's loop lies on the parts junctions are looked for on
 /// ([`crate::mesh::parts`]: not on a small piece, a shell or a convex piece).
@@ -793,8 +797,9 @@ fn on_parts(mesh: &TriMesh, searched: &[bool], c: &CandidateCut) -> bool {
 /// skipped), featureless shapes get no junction.
 fn has_evidence(c: &CandidateCut) -> bool {
     let bend = c.kind == CandidateKind::Bend && c.separates;
-    let protrusion = if c.flat { FLAT_PROTRUSION } else { MIN_PROTRUSION };
-    c.protrusion >= protrusion && (c.descriptor >= DESCRIPTOR_FLOOR || bend)
+    let (protrusion, floor) =
+        if c.flat { (FLAT_PROTRUSION, FLAT_DESCRIPTOR) } else { (MIN_PROTRUSION, DESCRIPTOR_FLOOR) };
+    c.protrusion >= protrusion && (c.descriptor >= floor || bend)
 }
 
 /// See the module docs.
