@@ -802,6 +802,27 @@ fn has_evidence(c: &CandidateCut) -> bool {
     c.protrusion >= protrusion && (c.descriptor >= floor || bend)
 }
 
+/// A kept cut, as the cuts after it are checked against it.
+struct Kept {
+    center: Vec3,
+    /// How far its section reaches from its centre (its mean radius; its farthest point for a
+    /// flat limb's).
+    reach: f32,
+    toward_thin: Vec3,
+    /// How far the part it cuts off reaches beyond its plane (0 when it cuts off none).
+    height: f32,
+}
+
+impl Kept {
+    /// Whether `p` lies in the part this cut cuts off, within its section's reach of its
+    /// axis: a flat limb's cut there cuts the same limb again, farther out (an ear's middle).
+    fn holds(&self, p: Vec3) -> bool {
+        let d = p - self.center;
+        let along = d.dot(self.toward_thin);
+        along > 0.0 && along < self.height && (d - self.toward_thin * along).length() < self.reach
+    }
+}
+
 /// See the module docs.
 pub(crate) fn extract(
     mesh: &TriMesh,
@@ -819,7 +840,7 @@ pub(crate) fn extract(
     let total = scored.len();
     let mut cuts: Vec<(f32, CandidateCut)> = Vec::new();
     // Centre and radius of each kept cut.
-    let mut kept: Vec<(Vec3, f32)> = Vec::new();
+    let mut kept: Vec<Kept> = Vec::new();
     let mut duplicates = 0usize;
     let parts = crate::mesh::parts::Parts::new(mesh);
     let searched: Vec<bool> = parts.kind.iter().map(|k| k.has_junctions()).collect();
@@ -848,11 +869,15 @@ pub(crate) fn extract(
         } else {
             c.radius
         };
-        if kept.iter().any(|&(kc, kr): &(Vec3, f32)| kc.distance(c.center) < CUT_DUPLICATE * reach.max(kr)) {
+        if kept
+            .iter()
+            .any(|k| k.center.distance(c.center) < CUT_DUPLICATE * reach.max(k.reach) || (c.flat && k.holds(c.center)))
+        {
             duplicates += 1;
             continue;
         }
-        kept.push((c.center, reach));
+        let height = if c.separates { c.protrusion * c.radius } else { 0.0 };
+        kept.push(Kept { center: c.center, reach, toward_thin: c.toward_thin, height });
         cuts.push((score, c));
     }
     // The joints stay on the planar cut's axis.
