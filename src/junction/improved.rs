@@ -12,7 +12,11 @@
 //!    normals, which are orthogonal to a tube's axis); cross-sections orthogonal to the axis
 //!    are scanned and the cut is the first body-to-limb transition from the thick side
 //!    followed by [`STABLE_RUN`] rings (a section that is not a ring within 2 limb radii
-//!    counts as body), else where the perimeter drops most.
+//!    counts as body), else where the perimeter drops most. On a flat limb (an ear, a fin:
+//!    the thin side's normals mostly one way, [`PLATE`]) with no such ring, the same scan
+//!    runs along the plate with a wider scanner ([`PLATE_WIDENING`]); such a cut must stick
+//!    out ([`FLAT_PROTRUSION`]) and the shape radius must change across it
+//!    ([`FLAT_DESCRIPTOR`]).
 //! 3. **Skeleton candidates** ([`super::skeleton`]): branch starts, necks (perimeter minima),
 //!    bends and steps of a level-set skeleton of the geodesic distance from an extremity,
 //!    cut orthogonally to the skeleton: the joints where the radius barely changes (elbows,
