@@ -362,7 +362,7 @@ def cli_binary() -> Path | None:
 
 def run_cli(exe: Path, mesh: Path, threads: int, out_dir: Path) -> dict:
     """`junctura analyze MESH --json OUT`: its own stage timings (read, validate, bvh,
-    shape radius, the paper's descriptor)."""
+    shape radius, descriptor, junctions)."""
     env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
     out = out_dir / f"cli_{threads}.json"
     w0 = time.perf_counter()
@@ -507,7 +507,8 @@ def report(res: dict) -> list[str]:
         for t, c in res["cli"].items():
             s = c["seconds"]
             lines.append(f"  CLI `junctura analyze`, {t} thread(s): read {s['read']:.3f}, validate {s['validate']:.3f}, "
-                         f"shape radius with the BVH {s['shape_radius']:.3f}, paper descriptor {s['descriptor']:.3f} s"
+                         f"BVH {s['bvh']:.3f}, shape radius {s['shape_radius']:.3f}, descriptor {s['descriptor']:.3f}, "
+                         f"junctions {s['junctions']:.3f} s"
                          f" (Python shape radius / CLI = {a[t]['timings']['shape_radius'] / s['shape_radius']:.2f})")
     if "embree" in res:
         e = res["embree"]

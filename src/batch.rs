@@ -16,6 +16,7 @@
 use crate::analysis::{AnalyzeParams, analyze};
 use crate::blender::{Blender, is_blender_file};
 use crate::error::{JuncturaError, Result};
+use crate::junction::Extraction;
 use crate::mesh::{TriMesh, read_mesh};
 use crate::progress::Silent;
 use serde_json::json;
@@ -248,6 +249,27 @@ pub fn run_item_with(
     }
 }
 
+/// The junctions of an extraction as the result files write them: `index`, `center` (the
+/// joint), `normal`, `radius`, `loop`, `vertices`, `weights`, `score`, and with `parts`
+/// (the rig's [`crate::rig::Rig::junction_parts`]) the two parts each one joins.
+pub fn junctions_json(extraction: &Extraction, parts: Option<&[[u32; 2]]>) -> Vec<serde_json::Value> {
+    extraction
+        .junctions
+        .iter()
+        .enumerate()
+        .map(|(k, j)| {
+            let mut v = json!({
+                "index": k, "center": j.center.to_array(), "normal": j.normal.to_array(), "radius": j.radius,
+                "loop": j.loop_points, "vertices": j.vertices, "weights": j.weights, "score": j.score,
+            });
+            if let Some(p) = parts {
+                v["parts"] = json!(p.get(k));
+            }
+            v
+        })
+        .collect()
+}
+
 /// Reads the mesh from `source` (the input, or its conversion), analyses, rigs and writes it.
 fn analyse_and_write(
     item: &Item,
@@ -260,19 +282,7 @@ fn analyse_and_write(
     let a = analyze(&mesh, params, &Silent)?;
     let rig = crate::rig::build_rig(&mesh, &a.extraction, &a.shape_radius, None)?;
     let sk = &rig.skeleton;
-    let junctions: Vec<serde_json::Value> = a
-        .extraction
-        .junctions
-        .iter()
-        .enumerate()
-        .map(|(k, j)| {
-            json!({
-                "index": k, "center": j.center.to_array(), "normal": j.normal.to_array(), "radius": j.radius,
-                "loop": j.loop_points, "vertices": j.vertices, "weights": j.weights, "score": j.score,
-                "parts": rig.junction_parts.get(k),
-            })
-        })
-        .collect();
+    let junctions = junctions_json(&a.extraction, Some(&rig.junction_parts));
     let counters: serde_json::Map<String, serde_json::Value> =
         a.extraction.counters.iter().chain(&rig.counters).map(|(k, v)| ((*k).to_string(), json!(v))).collect();
     let result = json!({

@@ -70,3 +70,37 @@ fn analyze_draws_a_progress_bar_on_a_terminal() {
     assert!(screen.contains("elapsed") && screen.contains("shape radius"), "{screen}");
     assert!(screen.contains("shape_radius: min"), "{screen}");
 }
+
+#[test]
+fn analyze_prints_and_writes_the_junctions_the_library_finds() {
+    use junctura::analysis::{AnalyzeParams, analyze};
+    use junctura::{TriMesh, mesh::read_mesh, progress::Silent};
+    let mesh = figure_off("junctions", 0.05);
+    let json = mesh.with_extension("json");
+    let run = Command::new(CLI).arg("analyze").arg(&mesh).arg("--json").arg(&json).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+
+    let (v, t) = read_mesh(&mesh).unwrap();
+    let expected = analyze(&TriMesh::new(v, t).unwrap(), &AnalyzeParams::new(), &Silent).unwrap().extraction;
+    assert!(!expected.junctions.is_empty(), "the figure has limbs");
+    assert!(stdout.contains(&format!("junctions: {}\n", expected.junctions.len())), "{stdout}");
+    // One line per junction, with its vertex count.
+    for (k, j) in expected.junctions.iter().enumerate() {
+        let line = stdout.lines().find(|l| l.trim_start().starts_with(&format!("{k}: joint"))).expect("a line");
+        assert!(line.contains(&format!(" {} vertices", j.vertices.len())), "{line}");
+    }
+
+    let written: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let junctions = written["junctions"].as_array().unwrap();
+    assert_eq!(junctions.len(), expected.junctions.len());
+    for (w, j) in junctions.iter().zip(&expected.junctions) {
+        let centre: Vec<f32> = w["center"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect();
+        assert_eq!(centre, j.center.to_array());
+        assert_eq!(w["vertices"].as_array().unwrap().len(), j.vertices.len());
+        assert_eq!(w["loop"].as_array().unwrap().len(), j.loop_points.len());
+    }
+    let labels = written["per_vertex"]["junction_per_vertex"].as_array().unwrap();
+    assert_eq!(labels.len(), expected.junction_per_vertex.len());
+    assert!(written["summary"]["seconds"]["junctions"].as_f64().unwrap() >= 0.0);
+}

@@ -2,10 +2,10 @@
 
 use clap::{Parser, Subcommand};
 use junctura::analysis::{AnalyzeParams, Denoise, DescriptorKind, analyze as analyze_mesh};
-use junctura::descriptor::junction_descriptor;
+use junctura::batch::junctions_json;
 use junctura::eval::{
-    FIND_DISTANCE_REL, InvarianceTable, JunctionRigScore, LoopsFile, ModelLoops, ModelTruth, Psb, Rig, SkeletonScore,
-    Table, Variant, human_agreement, model_invariance, rigged_characters, score_loops_file,
+    FIND_DISTANCE_REL, InvarianceTable, JunctionRigScore, LoopsFile, MERGE_DISTANCE_REL, ModelLoops, ModelTruth, Psb,
+    Rig, SkeletonScore, Table, Variant, human_agreement, model_invariance, rigged_characters, score_loops_file,
 };
 use junctura::junction::{CutModel, ExtractParams, Method};
 use junctura::mesh::denoise::{NOISE_SEED, with_normal_noise};
@@ -214,7 +214,7 @@ enum Command {
         /// The folder.
         #[arg(long)]
         rigs: PathBuf,
-        /// Write the per-character scores as JSON.
+        /// Write the per-character scores as JSON, with the predicted and the (merged) artist joints.
         #[arg(long)]
         json: Option<PathBuf>,
         #[command(flatten)]
@@ -269,6 +269,7 @@ enum Command {
 
 struct Report {
     summary: serde_json::Value,
+    junctions: serde_json::Value,
     arrays: serde_json::Value,
 }
 
@@ -280,6 +281,8 @@ fn stats(x: &[f32]) -> serde_json::Value {
     json!({"min": q(0.0), "p05": q(0.05), "median": q(0.5), "p95": q(0.95), "max": q(1.0), "mean": mean})
 }
 
+/// `analyze` and `demo`: the whole analysis of one mesh (shape radius, descriptor,
+/// junctions), with a progress bar on a terminal.
 fn analyze(
     name: &str,
     v: Vec<[f32; 3]>,
@@ -287,57 +290,72 @@ fn analyze(
     a: &AnalysisArgs,
     t_read: f64,
 ) -> Result<Report, JuncturaError> {
-    let params = a.sdf_params()?;
+    let params = AnalyzeParams { sdf: a.sdf_params()?, k_neighbors: a.k_neighbors, ..AnalyzeParams::new() };
     let t0 = Instant::now();
     let mesh = TriMesh::new(v, t)?;
     let t_validate = t0.elapsed().as_secs_f64();
-    let t0 = Instant::now();
     let bar = StageBar::new();
-    let sdf = junctura::analysis::shape_radius(&mesh, &params, &bar);
+    let result = analyze_mesh(&mesh, &params, &bar);
     bar.finish();
-    let sdf = sdf?;
-    let t_sdf = t0.elapsed().as_secs_f64();
-    let t0 = Instant::now();
-    let desc = junction_descriptor(mesh.vertices(), &sdf.radius_per_vertex, a.k_neighbors)?;
-    let t_desc = t0.elapsed().as_secs_f64();
+    let r = result?;
+    let mut seconds = serde_json::Map::new();
+    seconds.insert("read".into(), json!(t_read));
+    seconds.insert("validate".into(), json!(t_validate));
+    for (stage, s) in &r.timings {
+        seconds.insert((*stage).to_string(), json!(s));
+    }
+    let t_rays = r.timings.iter().find(|(k, _)| *k == "shape_radius").map_or(0.0, |(_, s)| *s);
     let d = mesh.diagnostics();
+    let counters: serde_json::Map<String, serde_json::Value> =
+        r.extraction.counters.iter().map(|(k, v)| ((*k).to_string(), json!(v))).collect();
     let summary = json!({
         "mesh": name,
         "vertices": d.vertex_count,
         "faces": d.face_count,
         "diagnostics": d,
-        "filled_vertices": sdf.filled_vertices,
-        "rays": sdf.rays_cast,
-        "rays_missed": sdf.rays_missed,
-        "sampled_vertices": sdf.sampled_vertices,
-        "rays_per_second": sdf.rays_cast as f64 / t_sdf,
-        "seconds": {"read": t_read, "validate": t_validate, "shape_radius": t_sdf, "descriptor": t_desc},
-        "shape_radius": stats(&sdf.radius_per_vertex),
-        "descriptor": stats(&desc),
+        "welded_vertices": r.welded_vertices,
+        "filled_vertices": r.filled_vertices,
+        "rays": r.rays.0,
+        "rays_missed": r.rays.1,
+        "sampled_vertices": r.sampled_vertices,
+        "rays_per_second": if t_rays > 0.0 { r.rays.0 as f64 / t_rays } else { 0.0 },
+        "seconds": seconds,
+        "shape_radius": stats(&r.shape_radius),
+        "descriptor": stats(&r.descriptor),
+        "extraction": counters,
     });
-    let arrays = json!({"shape_radius": sdf.radius_per_vertex, "descriptor": desc});
-    Ok(Report { summary, arrays })
+    let junctions = json!(junctions_json(&r.extraction, None));
+    let arrays = json!({
+        "shape_radius": r.shape_radius,
+        "descriptor": r.descriptor,
+        "junction_per_vertex": r.extraction.junction_per_vertex,
+    });
+    Ok(Report { summary, junctions, arrays })
 }
 
 fn print_summary(s: &serde_json::Value) {
     out!("{}: {} vertices, {} faces", s["mesh"].as_str().unwrap_or("?"), s["vertices"], s["faces"]);
     let d = &s["diagnostics"];
     out!(
-        "  mesh: {} components, {} flipped, {} boundary edges, {} non-manifold edges, {} degenerate faces",
+        "  mesh: {} components, {} flipped, {} boundary edges, {} non-manifold edges, {} degenerate faces; {} vertices welded",
         d["components"],
         d["flipped_components"],
         d["boundary_edges"],
         d["non_manifold_edges"],
-        d["degenerate_faces"]
+        d["degenerate_faces"],
+        s["welded_vertices"]
     );
     let t = &s["seconds"];
+    let sec = |k: &str| t[k].as_f64().unwrap_or(0.0);
     out!(
-        "  seconds: read {:.3}, validate {:.3}, shape radius (with the BVH) {:.3} ({:.2} M rays/s), descriptor {:.3}",
-        t["read"].as_f64().unwrap_or(0.0),
-        t["validate"].as_f64().unwrap_or(0.0),
-        t["shape_radius"].as_f64().unwrap_or(0.0),
+        "  seconds: read {:.3}, validate {:.3}, BVH {:.3}, shape radius {:.3} ({:.2} M rays/s), descriptor {:.3}, junctions {:.3}",
+        sec("read"),
+        sec("validate"),
+        sec("bvh"),
+        sec("shape_radius"),
         s["rays_per_second"].as_f64().unwrap_or(0.0) / 1e6,
-        t["descriptor"].as_f64().unwrap_or(0.0)
+        sec("descriptor"),
+        sec("junctions")
     );
     out!("  filled vertices: {}, rays missed: {} of {}", s["filled_vertices"], s["rays_missed"], s["rays"]);
     for key in ["shape_radius", "descriptor"] {
@@ -348,6 +366,25 @@ fn print_summary(s: &serde_json::Value) {
             x["median"].as_f64().unwrap_or(0.0),
             x["p95"].as_f64().unwrap_or(0.0),
             x["max"].as_f64().unwrap_or(0.0)
+        );
+    }
+}
+
+/// One line per junction: where its joint is, how wide its loop is, how many vertices it weights.
+fn print_junctions(junctions: &serde_json::Value) {
+    let list = junctions.as_array().map_or(&[][..], Vec::as_slice);
+    out!("  junctions: {}", list.len());
+    for j in list {
+        let c: Vec<f64> =
+            j["center"].as_array().map_or_else(Vec::new, |c| c.iter().filter_map(serde_json::Value::as_f64).collect());
+        let [x, y, z] = [0, 1, 2].map(|i| c.get(i).copied().unwrap_or(f64::NAN));
+        out!(
+            "    {:>2}: joint ({x:.4}, {y:.4}, {z:.4}), loop radius {:.4}, {} loop points, {} vertices, score {:.4}",
+            j["index"],
+            j["radius"].as_f64().unwrap_or(f64::NAN),
+            j["loop"].as_array().map_or(0, Vec::len),
+            j["vertices"].as_array().map_or(0, Vec::len),
+            j["score"].as_f64().unwrap_or(f64::NAN)
         );
     }
 }
@@ -375,8 +412,9 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             let (v, t) = read_mesh(&mesh)?;
             let r = analyze(&mesh.display().to_string(), v, t, &args, t0.elapsed().as_secs_f64())?;
             print_summary(&r.summary);
+            print_junctions(&r.junctions);
             if let Some(path) = json {
-                write_json(&path, &json!({"summary": r.summary, "per_vertex": r.arrays}))?;
+                write_json(&path, &json!({"summary": r.summary, "junctions": r.junctions, "per_vertex": r.arrays}))?;
                 out!("wrote {}", path.display());
             }
         }
@@ -442,8 +480,9 @@ fn run(cli: Cli) -> Result<(), JuncturaError> {
             let args = AnalysisArgs::library_defaults();
             let r = analyze("built-in humanoid figure", v, t, &args, 0.0)?;
             print_summary(&r.summary);
+            print_junctions(&r.junctions);
             let path = out.join("junctura_demo.json");
-            write_json(&path, &json!({"summary": r.summary, "per_vertex": r.arrays}))?;
+            write_json(&path, &json!({"summary": r.summary, "junctions": r.junctions, "per_vertex": r.arrays}))?;
             out!("wrote {}", path.display());
         }
     }
@@ -721,6 +760,7 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
         let sk = &built.skeleton;
         let parents: Vec<Option<usize>> = sk.parent.iter().map(|&p| usize::try_from(p).ok()).collect();
         let k = SkeletonScore::new(&rig, &sk.joints, &parents, mesh.bbox_diagonal());
+        let merged = rig.merged(MERGE_DISTANCE_REL * mesh.bbox_diagonal());
         for (name, &near) in sk.names.iter().zip(&k.predicted_near) {
             let e = kinds.entry(joint_kind(name)).or_insert((0, 0));
             *e = (e.0 + usize::from(near), e.1 + 1);
@@ -743,7 +783,7 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
             centres + s.centres,
         );
         rows.push(json!({
-            "id": id, "vertices": mesh.vertex_count(), "junctions": s.centres, "seconds": seconds,
+            "id": id, "vertices": mesh.vertex_count(), "diagonal": mesh.bbox_diagonal(), "junctions": s.centres, "seconds": seconds,
             "attachments": s.attachments, "attachments_found": s.attachments_found,
             "centres_near_joint": s.centres_near_joint, "attachment_distance": s.attachment_distance,
             "attachment_names": s.attachment_names, "centres": c.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
@@ -752,6 +792,14 @@ fn evaluate_rig(dir: &std::path::Path, json_out: Option<PathBuf>, a: &AnalysisAr
                 "joints": k.joints.0, "joints_found": k.joints.1,
                 "predicted_joints": k.predicted.0, "predicted_near_joint": k.predicted.1,
                 "attachments_found_by_joints": k.attachments.1, "rig_seconds": rig_seconds,
+                "names": sk.names, "parents": sk.parent,
+                "positions": sk.joints.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+                "near_joint": k.predicted_near,
+            },
+            "artist": {
+                "names": merged.names, "parents": merged.parent,
+                "positions": merged.joints.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+                "attachments": merged.attachment_joints(),
             },
         }));
     }
