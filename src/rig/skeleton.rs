@@ -36,10 +36,10 @@ const BAND_WIDTH: f32 = 0.5;
 const BEND_GAP: f32 = 1.0;
 /// A leaf part's tip joint lies at least this many radii of the part's junction inside
 /// the part's end.
-const TIP_INSET: f32 = 2.0;
+pub(crate) const TIP_INSET: f32 = 2.0;
 /// ... and at least this share of the straight distance from the part's entry joint to its
 /// end inside it: a hand is about a quarter of an arm, a foot of a leg.
-const TIP_SHARE: f32 = 0.25;
+pub(crate) const TIP_SHARE: f32 = 0.25;
 /// Smoothing passes over a part's axis before its bends are looked for.
 const AXIS_SMOOTHING: usize = 1;
 
@@ -448,13 +448,16 @@ pub fn build_skeleton(
             for (m, &pv) in member.iter_mut().zip(&parts.part_per_vertex) {
                 *m = pv == p;
             }
-            if let Some(chain) = torso_chain(mesh, &member, &areas, &attachments) {
-                sk.joints[0] = chain[0];
-                for (m, &q) in chain.iter().enumerate().skip(1) {
+            if let Some(torso) = torso_chain(mesh, &member, &areas, &attachments) {
+                sk.joints[0] = torso.chain[0];
+                let spine = torso.chain.iter().enumerate().skip(1).map(|(m, &q)| (q, format!("spine_{m:02}")));
+                let head = [(torso.neck, "neck"), (torso.head_tip, "neck_tip")];
+                let head = head.into_iter().filter_map(|(q, name)| q.map(|q| (q, name.to_string())));
+                for (q, name) in spine.chain(head) {
                     let up = *sk.chains[pi].last().unwrap_or(&0);
                     sk.joints.push(q);
                     sk.parent.push(up as i32);
-                    sk.names.push(format!("spine_{m:02}"));
+                    sk.names.push(name);
                     sk.part_of_joint.push(p);
                     sk.chains[pi].push(sk.joints.len() as u32 - 1);
                 }

@@ -5,9 +5,15 @@
 //! and the neck near the other. A joint sits at every level, at the centroid of the root
 //! part's vertices in a slab around it (the torso's centre there, not its surface), and
 //! [`SPINE_JOINTS`] more evenly between two levels farther apart than [`SPINE_GAP`] radii
-//! of their junctions. The chain starts at the end level whose parts are largest (the hips
-//! of a biped or a quadruped: legs outweigh arms and a head), which becomes the root.
+//! of their junctions. Where the part reaches on beyond an end level by more than
+//! [`SPINE_GAP`] radii and narrows there before it widens again by [`NECK_WIDENING`] (a
+//! head that no junction cut off: the descriptor found no neck), a joint sits at the centre
+//! of its narrowest cross-section, the neck, and a tip inside the head as in a leaf part.
+//! The chain starts at the end with no head beyond it; else at the end level whose parts
+//! are largest (the hips of a biped or a quadruped: legs outweigh arms and a head), which
+//! becomes the root.
 
+use super::skeleton::{TIP_INSET, TIP_SHARE};
 use crate::loops::symmetric_eigen;
 use crate::mesh::TriMesh;
 use glam::{DMat3, DVec3, Vec3};
@@ -20,6 +26,13 @@ pub const SPINE_GAP: f32 = 3.0;
 /// Joints between two distant levels (a rigger's spine between the hips and the chest:
 /// two, as `Spine`, `Spine1`, `Spine2` over three bones).
 pub const SPINE_JOINTS: usize = 2;
+/// A neck beyond an end level: the part widens beyond its narrowest section by this
+/// factor (a head a quarter wider than its neck).
+pub const NECK_WIDENING: f32 = 1.25;
+/// Steps of the search for that section, in junction radii ...
+const NECK_STEP: f32 = 0.25;
+/// ... and at most this many sections.
+const NECK_SECTIONS: usize = 128;
 
 /// Where a part leaves the root part: its entry joint, the radius of its junction and the
 /// area of everything below it.
@@ -33,6 +46,18 @@ pub struct Attachment {
     pub area: f64,
 }
 
+/// The root part's joints: the chain from the root end, and where the part reaches on
+/// beyond the far end (a head no junction cuts off) the neck and the head's tip.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Torso {
+    /// Hips, spine and chest: one joint per level and the spine between distant levels.
+    pub chain: Vec<Vec3>,
+    /// The narrowest section beyond the far level ([`neck`]).
+    pub neck: Option<Vec3>,
+    /// Where the head beyond the neck begins its last segment (the tip rule of leaf parts).
+    pub head_tip: Option<Vec3>,
+}
+
 /// One level: its position along the axis, its mean radius, the area hanging from it.
 #[derive(Debug, Clone, Copy)]
 struct Level {
@@ -44,7 +69,7 @@ struct Level {
 /// The chain of joint positions along the root part (`member` of `mesh`, vertex `areas`)
 /// for the parts attached to it, from the root end; `None` when they attach at fewer than
 /// two levels (a star: every limb leaves the same place), where one joint is the torso.
-pub fn torso_chain(mesh: &TriMesh, member: &[bool], areas: &[f32], attachments: &[Attachment]) -> Option<Vec<Vec3>> {
+pub fn torso_chain(mesh: &TriMesh, member: &[bool], areas: &[f32], attachments: &[Attachment]) -> Option<Torso> {
     if attachments.len() < 2 {
         return None;
     }
@@ -108,22 +133,101 @@ pub fn torso_chain(mesh: &TriMesh, member: &[bool], areas: &[f32], attachments: 
         ts.push((l.t, l.radius));
     }
     // The torso's centre at each position: the centroid of a slab of its vertices.
-    let chain: Vec<Vec3> = ts
+    let slab = |t: f32, half: f32| -> Option<Vec3> {
+        let (mut s, mut w) = (DVec3::ZERO, 0.0f64);
+        for (p, a) in &verts {
+            if (along(*p) - t).abs() <= half {
+                s += p.as_dvec3() * *a;
+                w += a;
+            }
+        }
+        (w > 0.0).then(|| (s / w).as_vec3())
+    };
+    // The part's cross-section by the plane across the axis at `t`: the centre of the
+    // points where its edges cross the plane and their mean distance from it (exact on a
+    // coarse mesh, where a slab of vertices holds one or two).
+    let faces: Vec<[(Vec3, f32); 3]> = mesh
+        .triangles()
         .iter()
-        .map(|&(t, r)| {
-            let half = r.max(f32::MIN_POSITIVE);
-            let (mut s, mut w) = (DVec3::ZERO, 0.0f64);
-            for (p, a) in &verts {
-                if (along(*p) - t).abs() <= half {
-                    s += p.as_dvec3() * *a;
-                    w += a;
+        .filter(|f| f.iter().all(|&v| member[v as usize]))
+        .map(|f| f.map(|v| (mesh.position(v as usize), along(mesh.position(v as usize)))))
+        .collect();
+    let section = |t: f32| -> Option<(Vec3, f32)> {
+        let mut pts = Vec::new();
+        for f in &faces {
+            for k in 0..3 {
+                let ((a, ta), (b, tb)) = (f[k], f[(k + 1) % 3]);
+                let (ta, tb) = (ta - t, tb - t);
+                if (ta < 0.0) != (tb < 0.0) {
+                    pts.push(a.lerp(b, ta / (ta - tb)));
                 }
             }
-            if w > 0.0 { (s / w).as_vec3() } else { mean + axis * t }
+        }
+        if pts.len() < 3 {
+            return None;
+        }
+        let c = pts.iter().copied().sum::<Vec3>() / pts.len() as f32;
+        Some((c, pts.iter().map(|p| p.distance(c)).sum::<f32>() / pts.len() as f32))
+    };
+    let mut chain: Vec<Vec3> =
+        ts.iter().map(|&(t, r)| slab(t, r.max(f32::MIN_POSITIVE)).unwrap_or(mean + axis * t)).collect();
+    // Beyond an end level the part may reach on (a head or a tail no junction cut off): a
+    // joint where it is narrowest, if it widens again beyond (a neck below its head).
+    let (lo, hi) = verts.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), (p, _)| {
+        let t = along(*p);
+        (lo.min(t), hi.max(t))
+    });
+    let (first, last) = (levels[0], levels[levels.len() - 1]);
+    let neck_lo = neck(&section, first.t, lo, first.radius);
+    let neck_hi = neck(&section, last.t, hi, last.radius);
+    // The chain starts at the end with no head beyond it; else at the end level with the
+    // larger parts below it (a biped's or a quadruped's hips).
+    let from_hi = match (neck_lo.is_some(), neck_hi.is_some()) {
+        (true, false) => true,
+        (false, true) => false,
+        _ => last.area > first.area,
+    };
+    if from_hi {
+        chain.reverse();
+    }
+    // The far end's neck continues the chain (one at the root end would hang beside it),
+    // and the head beyond it ends in a tip as a leaf part does.
+    let (neck, end_t) = if from_hi { (neck_lo, lo) } else { (neck_hi, hi) };
+    let head_tip = neck.map(|q| {
+        // The head's end: its section just short of the part's extremity.
+        let end = section(along(q) + 0.95 * (end_t - along(q))).map_or(q, |s| s.0);
+        let r = if from_hi { first.radius } else { last.radius };
+        let back = (TIP_INSET * r).max(TIP_SHARE * end.distance(q)).min(0.5 * end.distance(q));
+        end + (q - end).normalize_or_zero() * back
+    });
+    Some(Torso { chain, neck, head_tip })
+}
+
+/// Between an end level at `from` and the part's extent at `to` along the axis (either
+/// direction), the narrowest slab's centre, when the part reaches on more than
+/// [`SPINE_GAP`] `radius` beyond the level and widens by [`NECK_WIDENING`] beyond that
+/// section: the base of a head (or a tail) that no junction cuts off. `section(t)` is the
+/// centre and width of the part's cross-section at `t`.
+fn neck(section: &dyn Fn(f32) -> Option<(Vec3, f32)>, from: f32, to: f32, radius: f32) -> Option<Vec3> {
+    let reach = (to - from).abs();
+    let r = radius.max(f32::MIN_POSITIVE);
+    if reach <= SPINE_GAP * r {
+        return None;
+    }
+    let dir = (to - from).signum();
+    // Sections every NECK_STEP radii, at most NECK_SECTIONS of them (each reads every face).
+    let step = (NECK_STEP * r).max(reach / NECK_SECTIONS as f32);
+    let steps = ((reach - 2.0 * r) / step).floor().max(0.0) as usize;
+    let profile: Vec<(f32, (Vec3, f32))> = (0..=steps)
+        .filter_map(|k| {
+            let t = from + dir * (r + k as f32 * step);
+            section(t).map(|s| (t, s))
         })
         .collect();
-    let (first, last) = (levels[0].area, levels[levels.len() - 1].area);
-    Some(if last > first { chain.into_iter().rev().collect() } else { chain })
+    let (at, narrowest) =
+        profile.iter().enumerate().min_by(|a, b| a.1.1.1.total_cmp(&b.1.1.1)).map(|(k, &(t, s))| (k, (t, s)))?;
+    let widest_beyond = profile[at..].iter().map(|p| p.1.1).fold(0.0f32, f32::max);
+    (widest_beyond >= NECK_WIDENING * narrowest.1.1).then_some(narrowest.1.0)
 }
 
 #[cfg(test)]
@@ -144,7 +248,10 @@ mod tests {
         let att = |x: f32, y: f32, area: f64| Attachment { at: Vec3::new(x, y, 0.0), radius: 0.3, area };
         let attachments =
             [att(-0.3, -1.8, 2.0), att(0.3, -1.8, 2.0), att(-0.5, 1.5, 1.0), att(0.5, 1.5, 1.0), att(0.0, 2.0, 1.0)];
-        let chain = torso_chain(&mesh, &member, &areas, &attachments).unwrap();
+        let torso = torso_chain(&mesh, &member, &areas, &attachments).unwrap();
+        // The box ends at its end levels: no neck, no head.
+        assert_eq!((torso.neck, torso.head_tip), (None, None));
+        let chain = torso.chain;
         let ys: Vec<f32> = chain.iter().map(|p| p.y).collect();
         assert_eq!(chain.len(), 3 + SPINE_JOINTS, "{ys:?}");
         let spine = (1..=SPINE_JOINTS).map(|s| -1.8 + 3.3 * s as f32 / (SPINE_JOINTS + 1) as f32);
@@ -159,10 +266,55 @@ mod tests {
         }
         // Heavier arms: the chain starts at their end.
         let heavy_top = [attachments[0], attachments[1], att(-0.5, 1.5, 5.0), att(0.5, 1.5, 5.0)];
-        let chain = torso_chain(&mesh, &member, &areas, &heavy_top).unwrap();
+        let chain = torso_chain(&mesh, &member, &areas, &heavy_top).unwrap().chain;
         assert!(chain[0].y > 1.0 && chain.last().unwrap().y < -1.0, "{chain:?}");
         // Every part at one level: no chain.
         let star = [att(-0.5, 0.0, 1.0), att(0.5, 0.1, 1.0), att(0.0, -0.1, 1.0)];
         assert!(torso_chain(&mesh, &member, &areas, &star).is_none());
+    }
+
+    /// A torso (radius 0.5, z from −2 to 1.6) that narrows into a neck (radius 0.2 at
+    /// z = 1.9 to 2.1) and widens into a head (radius 0.45) with no junction between: a
+    /// joint at the neck, the head's tip above it, and the chain from the legs' end, even
+    /// where the arms outweigh the legs.
+    #[test]
+    fn a_head_no_junction_cuts_off_gets_a_neck_and_a_tip() {
+        let profile = [
+            (-2.2, 0.0),
+            (-2.0, 0.5),
+            (-1.0, 0.5),
+            (0.0, 0.5),
+            (1.0, 0.5),
+            (1.6, 0.5),
+            (1.75, 0.35),
+            (1.9, 0.2),
+            (2.0, 0.2),
+            (2.1, 0.2),
+            (2.3, 0.45),
+            (2.6, 0.45),
+            (2.9, 0.4),
+            (3.1, 0.0),
+        ];
+        let (v, t) = crate::shapes::revolution(&profile, 24);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let member = vec![true; mesh.vertex_count()];
+        let areas = crate::junction::vertex_areas(&mesh);
+        let att = |x: f32, z: f32, area: f64| Attachment { at: Vec3::new(x, 0.0, z), radius: 0.1, area };
+        let attachments = [att(-0.3, -1.8, 1.0), att(0.3, -1.8, 1.0), att(-0.5, 1.5, 5.0), att(0.5, 1.5, 5.0)];
+        let torso = torso_chain(&mesh, &member, &areas, &attachments).unwrap();
+        assert!(torso.chain[0].z < -1.5, "the chain starts at the legs: {:?}", torso.chain);
+        let neck = torso.neck.expect("a neck");
+        assert!((neck.z - 2.0).abs() <= 0.15 && neck.x.abs() < 0.02 && neck.y.abs() < 0.02, "{neck}");
+        let tip = torso.head_tip.expect("a head tip");
+        assert!(tip.z > neck.z + 0.2 && tip.z < 3.1, "{tip}");
+        // Without the head (the part ends at the neck's top) there is nothing to widen into.
+        let short: Vec<(f32, f32)> = profile[..10].iter().copied().chain([(2.2, 0.0)]).collect();
+        let (v, t) = crate::shapes::revolution(&short, 24);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let member = vec![true; mesh.vertex_count()];
+        let areas = crate::junction::vertex_areas(&mesh);
+        let torso = torso_chain(&mesh, &member, &areas, &attachments).unwrap();
+        assert_eq!(torso.neck, None);
+        assert!(torso.chain[0].z > 1.0, "the heavier arms' end starts it: {:?}", torso.chain);
     }
 }
