@@ -5,9 +5,11 @@ they are. In the mesh's object space, Z up and the character facing -Y (Blender'
 Rigify's convention; glTF and FBX imports arrive so):
 
 - HUMAN: the torso is the part with at least five chains leaving it; the head's chain
-  leaves highest and points up, the legs' two leave lowest and point down, the arms are
-  the two left that are most nearly each other's mirror image across the middle (else
-  the two with the largest sideways reach); left is +X (Rigify's `.L`).
+  leaves highest and points up and has no mirror image (two raised arms do), the legs'
+  two leave lowest and point down (more than 30 degrees below the horizontal: a T-pose
+  arm does not), the arms are the two left that are most nearly each other's mirror
+  image across the middle (else the two with the largest sideways reach); left is +X
+  (Rigify's `.L`).
 - QUADRUPED: the torso has at least five chains (four legs and a head; a tail if there
   is one); the legs are the four that point down, front and back by Y (the head is at -Y),
   the head is the chain left that leaves farthest forward, a tail the one farthest back.
@@ -27,11 +29,13 @@ UP = np.array([0.0, 0.0, 1.0])
 # middle, lie within this share of their reach of each other.
 MIRROR_TOLERANCE = 1.0
 FORWARD = np.array([0.0, -1.0, 0.0])
+# A leg's tip lies below its start by at least this share of its reach (30 degrees below
+# the horizontal).
+LEG_DROP = 0.5
 
 
-def chains_from(skeleton_joints, parents, part_of_joint, torso):
-    """The chains leaving part `torso`: lists of joint indices, each from the joint that
-    leads out of the torso to a tip, following the child with the most joints below."""
+def _tree(parents):
+    """Children per joint, and how many joints lie below each."""
     parents = np.asarray(parents)
     n = len(parents)
     children = [[] for _ in range(n)]
@@ -44,15 +48,50 @@ def chains_from(skeleton_joints, parents, part_of_joint, torso):
         while p >= 0:
             below[p] += 1
             p = parents[p]
+    return children, below
+
+
+def _follow(start, children, below):
+    """The joints from `start` to a tip, following the child with the most joints below."""
+    chain = [start]
+    while children[chain[-1]]:
+        chain.append(max(children[chain[-1]], key=lambda k: (below[k], -k)))
+    return chain
+
+
+def chains_from(skeleton_joints, parents, part_of_joint, torso):
+    """The chains leaving part `torso`: lists of joint indices, each from the joint that
+    leads out of the torso to a tip, following the child with the most joints below."""
+    children, below = _tree(parents)
     out = []
-    for c in range(n):
-        p = parents[c]
+    for c, p in enumerate(parents):
         if p < 0 or part_of_joint[c] == torso or part_of_joint[p] != torso:
             continue
-        chain = [c]
-        while children[chain[-1]]:
-            chain.append(max(children[chain[-1]], key=lambda k: (below[k], -k)))
-        out.append(chain)
+        out.append(_follow(c, children, below))
+    return out
+
+
+def _points_down(chain, joints):
+    start, tip = joints[chain[0]], joints[chain[-1]]
+    return (tip - start) @ UP < -LEG_DROP * np.linalg.norm(tip - start)
+
+
+def split_pelvis(chains, parents, joints, centre):
+    """`chains` with every chain that branches into two legs (a pelvis modelled as a piece
+    of its own, both legs hanging from it: two sub-chains that point down and mirror each
+    other across the middle, at its first branching joint) replaced by those two."""
+    children, below = _tree(parents)
+    out = []
+    for chain in chains:
+        legs = None
+        for j in chain[:-1]:
+            if len(children[j]) < 2:
+                continue
+            downs = [s for s in (_follow(c, children, below) for c in children[j]) if _points_down(s, joints)]
+            pair = _mirror_pair(range(len(downs)), downs, joints, centre) if len(downs) >= 2 else None
+            legs = [downs[k] for k in pair] if pair else None
+            break
+        out.extend(legs or [chain])
     return out
 
 
@@ -113,10 +152,16 @@ def _classify_human(chains, joints, centre):
     left = list(range(len(chains)))
     found = {}
     ups = [k for k in left if pointing[k] > 0]
+    # Two raised arms point up as well: a head has no mirror image.
+    raised = _mirror_pair(ups, chains, joints, centre) or []
+    ups = [k for k in ups if k not in raised]
     if ups:
         found["head"] = max(ups, key=lambda k: (height[k], pointing[k]))
         left.remove(found["head"])
-    downs = sorted([k for k in left if pointing[k] < 0], key=lambda k: height[k])[:2]
+    # A leg points down, not sideways: its tip lies below its start by at least
+    # LEG_DROP of its reach (a T-pose arm's does not; an A-pose arm's may, but starts
+    # higher than the legs).
+    downs = sorted([k for k in left if _points_down(chains[k], joints)], key=lambda k: height[k])[:2]
     _sides(found, "leg", downs, starts)
     for k in downs:
         left.remove(k)
@@ -206,6 +251,8 @@ def match(kind, joints, parents, part_of_joint, root_part, part_centre):
     torso = torso_part(parents, part_of_joint, root_part)
     chains = chains_from(joints, parents, part_of_joint, torso)
     centre = joints[0] if part_centre is None else np.asarray(part_centre, float)
+    if kind == "HUMAN":
+        chains = split_pelvis(chains, parents, joints, centre)
     classify = _classify_human if kind == "HUMAN" else _classify_quadruped
     found = classify(chains, joints, centre) if chains else {}
     pts = {name: joints[chains[k]] for name, k in found.items()}

@@ -61,3 +61,69 @@ def test_nearest_point_rejects_bad_input(nearest):
         nearest.nearest_point(np.zeros((0, 3)), np.zeros((1, 3)), 0.1)
     with pytest.raises(ValueError, match="cell"):
         nearest.nearest_point(np.zeros((1, 3)), np.zeros((1, 3)), 0.0)
+
+
+def _figure(chains):
+    """A skeleton of a torso part (the root joint at (0, 0, 1)) with one two-joint chain
+    per (start, tip) in `chains`, each its own part: joints, parents, part_of_joint."""
+    joints, parents, parts = [[0.0, 0.0, 1.0]], [-1], [0]
+    for k, (start, tip) in enumerate(chains, start=1):
+        joints += [start, tip]
+        parents += [0, len(joints) - 2]
+        parts += [k, k]
+    return np.array(joints), np.array(parents), np.array(parts)
+
+
+def test_the_human_match_tells_raised_arms_from_a_head(installed):
+    mm = importlib.import_module(f"{installed.__name__}.metarig_match")
+    chains = [
+        ([0.3, 0.0, 1.3], [0.5, 0.0, 1.9]),  # raised left arm, higher than the head
+        ([-0.3, 0.0, 1.3], [-0.5, 0.0, 1.9]),  # raised right arm
+        ([0.0, 0.0, 1.25], [0.0, 0.0, 1.6]),  # head
+        ([0.15, 0.0, 0.7], [0.15, 0.0, 0.1]),  # legs
+        ([-0.15, 0.0, 0.7], [-0.15, 0.0, 0.1]),
+    ]
+    joints, parents, parts = _figure(chains)
+    bones, missing = mm.match("HUMAN", joints, parents, parts, 0, [0.0, 0.0, 1.0])
+    assert missing == []
+    np.testing.assert_allclose(bones["upper_arm.L"][0], chains[0][0])
+    np.testing.assert_allclose(bones["upper_arm.R"][0], chains[1][0])
+    np.testing.assert_allclose(bones["spine.006"], [chains[2][0], chains[2][1]])
+    np.testing.assert_allclose(bones["thigh.L"][0], chains[3][0])
+
+
+def test_the_human_match_takes_no_t_pose_arm_for_a_leg(installed):
+    mm = importlib.import_module(f"{installed.__name__}.metarig_match")
+    chains = [
+        ([0.3, 0.0, 1.3], [0.9, 0.0, 1.2]),  # T-pose arms, a little down
+        ([-0.3, 0.0, 1.3], [-0.9, 0.0, 1.2]),
+        ([0.15, 0.0, 0.7], [0.15, 0.0, 0.1]),  # one leg (the other hangs from it, or is missing)
+    ]
+    joints, parents, parts = _figure(chains)
+    bones, missing = mm.match("HUMAN", joints, parents, parts, 0, [0.0, 0.0, 1.0])
+    assert sorted(missing) == ["head", "leg.R"]
+    np.testing.assert_allclose(bones["upper_arm.L"][0], chains[0][0])
+    np.testing.assert_allclose(bones["upper_arm.R"][0], chains[1][0])
+    np.testing.assert_allclose(bones["thigh.L"][0], chains[2][0])
+
+
+def test_the_human_match_finds_both_legs_below_a_pelvis_piece(installed):
+    mm = importlib.import_module(f"{installed.__name__}.metarig_match")
+    chains = [
+        ([0.3, 0.0, 1.3], [0.9, 0.0, 1.2]),  # arms
+        ([-0.3, 0.0, 1.3], [-0.9, 0.0, 1.2]),
+        ([0.0, 0.0, 1.25], [0.0, 0.0, 1.6]),  # head
+    ]
+    joints, parents, parts = _figure(chains)
+    # A pelvis piece (part 4) leaves the torso; both legs (parts 5, 6) hang from it.
+    pelvis = len(joints)
+    legs = [([0.15, 0.0, 0.7], [0.15, 0.0, 0.1]), ([-0.15, 0.0, 0.7], [-0.15, 0.0, 0.1])]
+    joints = np.vstack([joints, [[0.0, 0.0, 0.8]], [p for leg in legs for p in leg]])
+    parents = np.concatenate([parents, [0, pelvis, pelvis + 1, pelvis, pelvis + 3]])
+    parts = np.concatenate([parts, [4, 5, 5, 6, 6]])
+    assert len(mm.chains_from(joints, parents, parts, 0)) == 4
+    bones, missing = mm.match("HUMAN", joints, parents, parts, 0, [0.0, 0.0, 1.0])
+    assert missing == []
+    np.testing.assert_allclose(bones["thigh.L"][0], legs[0][0])
+    np.testing.assert_allclose(bones["thigh.R"][0], legs[1][0])
+    np.testing.assert_allclose(bones["upper_arm.R"][0], chains[1][0])
