@@ -63,7 +63,7 @@ def fit_metarig(context, ob, rig, kind, vertices):
     torso = metarig_match.torso_part(rig.parents, rig.part_of_joint, rig.root_part)
     centre = rig.part_centres[torso] if torso < len(rig.part_centres) else None
     targets, missing = metarig_match.match(
-        kind, rig.joints, rig.parents, rig.part_of_joint, rig.root_part, centre
+        kind, rig.joints, rig.parents, rig.part_of_joint, rig.root_part, centre, rig.names
     )
     ensure_rigify()
     remove_metarigs(ob)

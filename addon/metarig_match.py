@@ -240,12 +240,13 @@ def _classify_quadruped(chains, joints, centre):
     return found
 
 
-def match(kind, joints, parents, part_of_joint, root_part, part_centre):
+def match(kind, joints, parents, part_of_joint, root_part, part_centre, names=None):
     """Target (head, tail) per metarig bone name, and the chains not found.
 
     `kind` is "HUMAN" or "QUADRUPED"; `joints` (J, 3), `parents` (J,), `part_of_joint`
     (J,) are the skeleton's; `part_centre` is the torso part's centre, or None for the
-    root joint.
+    root joint. With the joints' `names`, a human whose head no chain leaves (no
+    junction at the neck) takes the torso's `neck` and `neck_tip` joints for it.
     """
     joints = np.asarray(joints, dtype=np.float64)
     torso = torso_part(parents, part_of_joint, root_part)
@@ -256,6 +257,8 @@ def match(kind, joints, parents, part_of_joint, root_part, part_centre):
     classify = _classify_human if kind == "HUMAN" else _classify_quadruped
     found = classify(chains, joints, centre) if chains else {}
     pts = {name: joints[chains[k]] for name, k in found.items()}
+    if kind == "HUMAN" and "head" not in pts and names is not None and {"neck", "neck_tip"} <= set(names):
+        pts["head"] = joints[[list(names).index("neck"), list(names).index("neck_tip")]]
     wanted = (
         ["head", "arm.L", "arm.R", "leg.L", "leg.R"]
         if kind == "HUMAN"

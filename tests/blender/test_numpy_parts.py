@@ -127,3 +127,25 @@ def test_the_human_match_finds_both_legs_below_a_pelvis_piece(installed):
     np.testing.assert_allclose(bones["thigh.L"][0], legs[0][0])
     np.testing.assert_allclose(bones["thigh.R"][0], legs[1][0])
     np.testing.assert_allclose(bones["upper_arm.R"][0], chains[1][0])
+
+
+def test_the_human_match_takes_the_torsos_neck_for_a_head_no_chain_leaves(installed):
+    mm = importlib.import_module(f"{installed.__name__}.metarig_match")
+    chains = [
+        ([0.3, 0.0, 1.3], [0.9, 0.0, 1.2]),  # arms
+        ([-0.3, 0.0, 1.3], [-0.9, 0.0, 1.2]),
+        ([0.15, 0.0, 0.7], [0.15, 0.0, 0.1]),  # legs
+        ([-0.15, 0.0, 0.7], [-0.15, 0.0, 0.1]),
+    ]
+    joints, parents, parts = _figure(chains)
+    # The head is on the torso part: its neck and tip are torso joints.
+    neck, tip = [0.0, 0.0, 1.45], [0.0, 0.0, 1.75]
+    joints = np.vstack([joints, [neck, tip]])
+    parents = np.concatenate([parents, [0, len(parents)]])
+    parts = np.concatenate([parts, [0, 0]])
+    names = ["root"] + [f"joint_{k}" for k in range(len(joints) - 3)] + ["neck", "neck_tip"]
+    bones, missing = mm.match("HUMAN", joints, parents, parts, 0, [0.0, 0.0, 1.0])
+    assert missing == ["head"] and "spine.006" not in bones
+    bones, missing = mm.match("HUMAN", joints, parents, parts, 0, [0.0, 0.0, 1.0], names)
+    assert missing == []
+    np.testing.assert_allclose(bones["spine.006"], [neck, tip])
