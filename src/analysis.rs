@@ -10,6 +10,7 @@ use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with}
 use crate::error::{JuncturaError, Result};
 use crate::junction::improved::{junctura_descriptor, junctura_descriptor_with, smoothed_log_radius};
 use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions_with};
+use crate::mesh::proxy::{PROXY_VERTICES, proxy};
 use crate::mesh::refine::{MIN_VERTICES, refine};
 use crate::mesh::{Prepared, TriMesh};
 use crate::progress::{Monitor, checkpoint};
@@ -297,7 +298,17 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
     // reads is carried to the new vertices from them, so that re-extracting from the
     // fields returned (`extract`) gives the same junctions.
     let refined = if params.extract.method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
-    let work = refined.as_ref().map_or(mesh, |r| &r.mesh);
+    // A dense mesh is walked on a simplified copy ([`proxy`]); the same way.
+    let proxied = if params.extract.method == Method::Junctura && refined.is_none() {
+        proxy(mesh, PROXY_VERTICES)?
+    } else {
+        None
+    };
+    let work = match (&refined, &proxied) {
+        (Some(r), _) => &r.mesh,
+        (None, Some(p)) => &p.mesh,
+        (None, None) => mesh,
+    };
     checkpoint(monitor, 0.0, "bvh")?;
     // The descriptor's neighbour graph needs only the vertices: it is built while the BVH
     // build, which hardly runs in parallel, leaves the other threads idle.
@@ -321,7 +332,11 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
     timings.push(("shape_radius", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.85, "descriptor")?;
     let t0 = Instant::now();
-    let lift = |x: &[f32]| refined.as_ref().map_or_else(|| x.to_vec(), |r| r.lift(x));
+    let lift = |x: &[f32]| match (&refined, &proxied) {
+        (Some(r), _) => r.lift(x),
+        (None, Some(p)) => p.restrict(x),
+        (None, None) => x.to_vec(),
+    };
     let f_work = lift(&sdf.radius_per_vertex);
     // junctura's descriptor and its extraction both start from log f smoothed on the mesh:
     // it is computed once.
@@ -339,17 +354,26 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
             params.k_neighbors,
         )?),
     };
-    let descriptor = descriptor_work[..mesh.vertex_count()].to_vec();
+    let descriptor = match &proxied {
+        Some(p) => p.spread(&descriptor_work),
+        None => descriptor_work[..mesh.vertex_count()].to_vec(),
+    };
     timings.push(("descriptor", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.92, "junctions")?;
     let t0 = Instant::now();
     // The extraction is told how much noise was smoothed off (none for a clean mesh).
     let extract = ExtractParams { removed_noise: denoise.removed, ..params.extract };
-    let extraction = match &refined {
-        None => extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &extract, smoothed_log.as_deref())?,
-        Some(r) => {
+    let extraction = match (&refined, &proxied) {
+        (None, None) => {
+            extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &extract, smoothed_log.as_deref())?
+        }
+        (Some(r), _) => {
             let e = extract_junctions_with(work, &f_work, &r.lift(&descriptor), &extract, smoothed_log.as_deref())?;
             e.to_base(r, mesh)
+        }
+        (None, Some(p)) => {
+            let e = extract_junctions_with(work, &f_work, &descriptor_work, &extract, smoothed_log.as_deref())?;
+            e.from_proxy(p, mesh)
         }
     };
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
@@ -423,9 +447,16 @@ pub fn extract(
     let params = ExtractParams { removed_noise: info.removed, ..*params };
     let mesh = smoothed.as_ref().unwrap_or(&prepared.mesh);
     let refined = if params.method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
-    let e = match &refined {
-        None => crate::junction::extract_junctions(mesh, &f, &d, &params)?,
-        Some(r) => crate::junction::extract_junctions(&r.mesh, &r.lift(&f), &r.lift(&d), &params)?.to_base(r, mesh),
+    let proxied =
+        if params.method == Method::Junctura && refined.is_none() { proxy(mesh, PROXY_VERTICES)? } else { None };
+    let e = match (&refined, &proxied) {
+        (None, None) => crate::junction::extract_junctions(mesh, &f, &d, &params)?,
+        (Some(r), _) => {
+            crate::junction::extract_junctions(&r.mesh, &r.lift(&f), &r.lift(&d), &params)?.to_base(r, mesh)
+        }
+        (None, Some(p)) => {
+            crate::junction::extract_junctions(&p.mesh, &p.restrict(&f), &p.restrict(&d), &params)?.from_proxy(p, mesh)
+        }
     };
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
     // The descriptor came in the input's unit: so do the paper method's scores.

@@ -265,3 +265,37 @@ fn a_noisy_figure_is_smoothed_and_its_limbs_found() {
     assert_eq!(hit.len(), limbs.len(), "noisy figure: limbs share junctions");
     assert!(a.extraction.junctions.len() <= 8, "noisy figure: {} junctions for 5 limbs", a.extraction.junctions.len());
 }
+
+/// A figure meshed densely enough (over 50,000 vertices) to be walked on a simplified proxy
+/// (`mesh::proxy`): its limbs are found at their attachments, the loops lie on the full
+/// mesh's faces, every junction weighs vertices of the full mesh, and re-extracting from
+/// the fields `analyze` returned gives the same junctions.
+#[test]
+fn a_dense_figure_walked_on_a_proxy_finds_its_limbs() {
+    let fig = Figure::humanoid(0.3, 0.0);
+    let (v, t) = fig.mesh(0.016);
+    let mesh = TriMesh::new(v, t).unwrap();
+    assert!(mesh.vertex_count() > junctura::mesh::proxy::PROXY_VERTICES, "{} vertices", mesh.vertex_count());
+    let params = AnalyzeParams::new();
+    let a = analyze(&mesh, &params, &Silent).unwrap();
+    let e = &a.extraction;
+    let proxy_vertices = e.counters.iter().find(|c| c.0 == "proxy_vertices").map(|c| c.1).expect("walked on a proxy");
+    assert!(proxy_vertices < 1.1 * junctura::mesh::proxy::PROXY_VERTICES as f64, "{proxy_vertices}");
+    let truth = fig.attachments();
+    let hit = match_attachments(&e.junctions, &truth[1..], 1.0, "dense figure");
+    let mut distinct = hit.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert_eq!(distinct.len(), 4, "two limbs share a junction");
+    assert!(e.junctions.len() <= truth.len() + 1, "{} junctions", e.junctions.len());
+    assert_eq!(e.junction_per_vertex.len(), mesh.vertex_count());
+    for (i, j) in e.junctions.iter().enumerate() {
+        assert_loop_valid(&mesh, j, &format!("dense figure junction {i}"));
+        assert!(j.vertices.windows(2).all(|w| w[0] < w[1]), "junction {i}: vertices not ascending");
+        assert!(j.vertices.iter().all(|&v| (v as usize) < mesh.vertex_count()));
+    }
+    let (again, _, _) =
+        junctura::analysis::extract(&mesh, &a.shape_radius, &a.descriptor, &params.extract, params.denoise, &Silent)
+            .unwrap();
+    assert_eq!(&again, e, "re-extraction from the fields");
+}

@@ -233,6 +233,53 @@ impl Extraction {
     }
 }
 
+impl Extraction {
+    /// This extraction of a proxy of `base` ([`crate::mesh::proxy`]) on `base` itself:
+    /// every vertex takes the label and the weights of its nearest proxy vertex, and every
+    /// loop point moves onto the nearest face of `base` (within the proxy's error of it).
+    /// Centres, normals, radii and scores stay.
+    pub fn from_proxy(self, proxy: &crate::mesh::proxy::Proxy, base: &TriMesh) -> Extraction {
+        use crate::mesh::proxy::{faces_of_vertices, onto_surface};
+        use kiddo::{ImmutableKdTree, SquaredEuclidean};
+        let n = base.vertex_count();
+        // The input vertices standing for every proxy vertex (those nearest to it).
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); proxy.mesh.vertex_count()];
+        for (v, &k) in proxy.nearest.iter().enumerate() {
+            members[k as usize].push(v as u32);
+        }
+        let faces_of = faces_of_vertices(base);
+        let tree: Option<ImmutableKdTree<f32, 3>> = ImmutableKdTree::new_from_slice(base.vertices()).ok();
+        let junctions: Vec<Junction> = self
+            .junctions
+            .into_iter()
+            .map(|j| {
+                let mut pairs: Vec<(u32, f32)> = j
+                    .vertices
+                    .iter()
+                    .zip(&j.weights)
+                    .flat_map(|(&k, &w)| members[k as usize].iter().map(move |&v| (v, w)))
+                    .collect();
+                pairs.sort_unstable_by_key(|x| x.0);
+                let (vertices, weights) = pairs.into_iter().unzip();
+                let loop_points = j
+                    .loop_points
+                    .iter()
+                    .map(|&q| {
+                        let Some(tree) = &tree else { return q };
+                        let nearest = tree.query(&q).nearest_one::<SquaredEuclidean<f32>>().execute().item;
+                        onto_surface(base, &faces_of, nearest, Vec3::from(q)).to_array()
+                    })
+                    .collect();
+                Junction { vertices, weights, loop_points, ..j }
+            })
+            .collect();
+        let junction_per_vertex = (0..n).map(|v| self.junction_per_vertex[proxy.nearest[v] as usize]).collect();
+        let mut counters = self.counters;
+        counters.push(("proxy_vertices", proxy.mesh.vertex_count() as f64));
+        Extraction { junction_per_vertex, junctions, counters }
+    }
+}
+
 /// The vertices of `mesh` within `radius` of a loop's points, weighted 1 − d / radius and
 /// scaled so that the nearest has 1 (the nearest alone when none is within reach).
 fn near_loop(mesh: &TriMesh, loop_points: &[[f32; 3]], radius: f32) -> (Vec<u32>, Vec<f32>) {

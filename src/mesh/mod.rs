@@ -17,6 +17,7 @@ mod io;
 mod orientation;
 pub mod parts;
 mod prepare;
+pub mod proxy;
 pub mod refine;
 mod topology;
 mod weld;

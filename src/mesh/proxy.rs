@@ -1,0 +1,225 @@
+//! A dense mesh simplified for the surface walk: the extraction (smoothing passes, nearest
+//! neighbours, cross-sections, candidate cuts) runs on about [`PROXY_VERTICES`] vertices,
+//! whatever the input's density, and its results are carried back to every vertex.
+//!
+//! The proxy comes from meshoptimizer's quadric edge collapses (the `meshopt` crate,
+//! [Garland97]) within [`PROXY_MAX_ERROR`] of the extent, with its `Regularize` option:
+//! triangles of even sizes and shapes, as the one-ring smoothing passes and the nearest
+//! neighbours of the descriptor expect (without it a 1M-vertex shape with six limbs got
+//! nine junctions on its proxy; with it six, as on the full mesh). An edge collapse keeps one of
+//! its two vertices where it is, so every proxy vertex *is* an input vertex
+//! ([`Proxy::kept`]): a field known at the input's vertices restricts to the proxy exactly
+//! ([`Proxy::restrict`]), and back to every input vertex from the proxy vertex nearest to it
+//! ([`Proxy::spread`]), which is the vertex itself where it was kept.
+//!
+//! \[Garland97\] M. Garland, P. Heckbert, "Surface simplification using quadric error
+//! metrics", SIGGRAPH 1997, doi:10.1145/258734.258849.
+
+use super::TriMesh;
+use crate::error::Result;
+use glam::Vec3;
+
+/// Above this many vertices the extraction runs on a proxy of about this many (the
+/// threshold of `sample="auto"`'s sparse rays, [`crate::sdf::Sample::AUTO_VERTICES`]).
+pub const PROXY_VERTICES: usize = crate::sdf::Sample::AUTO_VERTICES;
+
+/// The simplification stops before it moves the surface by more than this share of the
+/// extent (meshoptimizer's relative error): 1 %, well inside a limb (the decimated copies
+/// of the invariance measure allow 2 %). `Regularize` spends part of it on even triangles:
+/// with a tenth of it a dense sphere would not simplify at all.
+pub const PROXY_MAX_ERROR: f32 = 0.01;
+
+/// A simplified copy of a mesh and how its vertices relate to the mesh's.
+#[derive(Debug, Clone)]
+pub struct Proxy {
+    /// The simplified mesh.
+    pub mesh: TriMesh,
+    /// The input vertex every proxy vertex is (ascending).
+    pub kept: Vec<u32>,
+    /// The proxy vertex nearest to every input vertex (itself where it was kept).
+    pub nearest: Vec<u32>,
+}
+
+impl Proxy {
+    /// Values at the input's vertices, at the proxy's.
+    pub fn restrict(&self, x: &[f32]) -> Vec<f32> {
+        self.kept.iter().map(|&v| x[v as usize]).collect()
+    }
+
+    /// Values at the proxy's vertices, at every input vertex (from its nearest proxy vertex).
+    pub fn spread(&self, x: &[f32]) -> Vec<f32> {
+        self.nearest.iter().map(|&p| x[p as usize]).collect()
+    }
+}
+
+/// `mesh` simplified to about `max_vertices` vertices, or `None` when it has no more than
+/// that (or the simplification removes nothing).
+///
+/// # Errors
+/// Those of [`TriMesh::new`] on the simplified mesh (none for a valid input).
+pub fn proxy(mesh: &TriMesh, max_vertices: usize) -> Result<Option<Proxy>> {
+    let n = mesh.vertex_count();
+    if n <= max_vertices || mesh.face_count() == 0 {
+        return Ok(None);
+    }
+    let indices: Vec<u32> = mesh.triangles().iter().flatten().copied().collect();
+    // A closed surface has about twice as many faces as vertices.
+    let target = 3 * 2 * max_vertices;
+    let simplified = meshopt::simplify_decoder(
+        &indices,
+        mesh.vertices(),
+        target,
+        PROXY_MAX_ERROR,
+        meshopt::SimplifyOptions::Regularize,
+        None,
+    );
+    let mut index = vec![u32::MAX; n];
+    for &i in &simplified {
+        index[i as usize] = 0;
+    }
+    let kept: Vec<u32> = (0..n as u32).filter(|&v| index[v as usize] == 0).collect();
+    if kept.len() >= n || kept.len() < 4 {
+        return Ok(None);
+    }
+    for (k, &v) in kept.iter().enumerate() {
+        index[v as usize] = k as u32;
+    }
+    let vertices: Vec<[f32; 3]> = kept.iter().map(|&v| mesh.vertices()[v as usize]).collect();
+    let triangles: Vec<[u32; 3]> =
+        simplified.chunks_exact(3).map(|f| [f[0], f[1], f[2]].map(|i| index[i as usize])).collect();
+    let simple = TriMesh::new(vertices, triangles)?;
+    let nearest = nearest_kept(mesh, &simple, &kept);
+    Ok(Some(Proxy { mesh: simple, kept, nearest }))
+}
+
+/// For every vertex of `mesh`, the nearest vertex of `simple` (whose vertex k is `mesh`'s
+/// `kept[k]`): a kept vertex itself, else the nearest in space.
+fn nearest_kept(mesh: &TriMesh, simple: &TriMesh, kept: &[u32]) -> Vec<u32> {
+    use kiddo::{ImmutableKdTree, SquaredEuclidean};
+    use rayon::prelude::*;
+    let tree: Option<ImmutableKdTree<f32, 3>> = ImmutableKdTree::new_from_slice(simple.vertices()).ok();
+    let mut own = vec![u32::MAX; mesh.vertex_count()];
+    for (k, &v) in kept.iter().enumerate() {
+        own[v as usize] = k as u32;
+    }
+    own.par_iter()
+        .enumerate()
+        .map(|(v, &k)| match (&tree, k) {
+            (_, k) if k != u32::MAX => k,
+            (Some(tree), _) => tree.query(&mesh.vertices()[v]).nearest_one::<SquaredEuclidean<f32>>().execute().item,
+            (None, _) => 0,
+        })
+        .collect()
+}
+
+/// The point of `mesh`'s surface nearest to `p` among the faces around its nearest vertex
+/// (`faces_of` lists them per vertex): a loop point of the proxy put on the mesh's faces.
+pub fn onto_surface(mesh: &TriMesh, faces_of: &[Vec<u32>], nearest_vertex: u32, p: Vec3) -> Vec3 {
+    let mut best = (f32::INFINITY, mesh.position(nearest_vertex as usize));
+    for &f in &faces_of[nearest_vertex as usize] {
+        let [a, b, c] = mesh.triangles()[f as usize].map(|v| mesh.position(v as usize));
+        let q = closest_on_triangle(p, a, b, c);
+        let d = q.distance_squared(p);
+        if d < best.0 {
+            best = (d, q);
+        }
+    }
+    best.1
+}
+
+/// The faces around every vertex of `mesh`.
+pub fn faces_of_vertices(mesh: &TriMesh) -> Vec<Vec<u32>> {
+    let mut out = vec![Vec::new(); mesh.vertex_count()];
+    for (f, t) in mesh.triangles().iter().enumerate() {
+        for &v in t {
+            out[v as usize].push(f as u32);
+        }
+    }
+    out
+}
+
+/// The point of triangle abc nearest to p (Ericson, Real-Time Collision Detection, 5.1.5).
+fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    if !denom.is_finite() {
+        return a;
+    }
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dense_sphere_simplifies_to_kept_vertices_and_maps_back() {
+        let (v, t) = crate::shapes::icosphere(1.0, 6, [0.0; 3]);
+        let mesh = TriMesh::new(v, t).unwrap();
+        assert!(mesh.vertex_count() > 40_000);
+        let p = proxy(&mesh, 5_000).unwrap().expect("a proxy");
+        assert!(p.mesh.vertex_count() < 8_000 && p.mesh.vertex_count() > 1_000, "{}", p.mesh.vertex_count());
+        for (k, &v) in p.kept.iter().enumerate() {
+            assert_eq!(p.mesh.position(k), mesh.position(v as usize));
+            assert_eq!(p.nearest[v as usize], k as u32);
+        }
+        // Every vertex maps to a proxy vertex near it (the proxy's edges are a few times
+        // longer than the sphere's).
+        let far = (0..mesh.vertex_count())
+            .map(|v| mesh.position(v).distance(p.mesh.position(p.nearest[v] as usize)))
+            .fold(0.0f32, f32::max);
+        assert!(far < 0.1, "{far}");
+        let x: Vec<f32> = (0..mesh.vertex_count()).map(|v| v as f32).collect();
+        assert_eq!(p.restrict(&x), p.kept.iter().map(|&v| v as f32).collect::<Vec<_>>());
+        let back = p.spread(&p.restrict(&x));
+        for &v in &p.kept {
+            assert_eq!(back[v as usize], v as f32);
+        }
+        // A small mesh needs none.
+        assert!(proxy(&mesh, mesh.vertex_count()).unwrap().is_none());
+    }
+
+    #[test]
+    fn points_land_on_the_nearest_faces() {
+        let (v, t) = crate::shapes::icosphere(1.0, 3, [0.0; 3]);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let faces = faces_of_vertices(&mesh);
+        for p in [Vec3::new(0.0, 0.0, 1.2), Vec3::new(0.3, -0.5, 0.7), Vec3::new(0.6, 0.6, 0.1)] {
+            let nearest = (0..mesh.vertex_count())
+                .min_by(|&a, &b| mesh.position(a).distance(p).total_cmp(&mesh.position(b).distance(p)))
+                .unwrap();
+            let q = onto_surface(&mesh, &faces, nearest as u32, p);
+            // On the sphere's faces: within the faceting of the unit sphere, and no farther
+            // from p than the nearest vertex.
+            assert!((q.length() - 1.0).abs() < 0.02, "{q}");
+            assert!(q.distance(p) <= mesh.position(nearest).distance(p) + 1e-6);
+        }
+    }
+}
