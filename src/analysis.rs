@@ -10,7 +10,7 @@ use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with}
 use crate::error::{JuncturaError, Result};
 use crate::junction::improved::{junctura_descriptor, junctura_descriptor_with, smoothed_log_radius};
 use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions_with};
-use crate::mesh::proxy::{PROXY_VERTICES, proxy};
+use crate::mesh::proxy::dense_proxy;
 use crate::mesh::refine::{MIN_VERTICES, refine};
 use crate::mesh::{Prepared, TriMesh};
 use crate::progress::{Monitor, checkpoint};
@@ -300,7 +300,7 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
     let refined = if params.extract.method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
     // A dense mesh is walked on a simplified copy ([`proxy`]); the same way.
     let proxied = if params.extract.method == Method::Junctura && refined.is_none() {
-        proxy(mesh, PROXY_VERTICES)?
+        dense_proxy(mesh)?
     } else {
         None
     };
@@ -448,7 +448,7 @@ pub fn extract(
     let mesh = smoothed.as_ref().unwrap_or(&prepared.mesh);
     let refined = if params.method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
     let proxied =
-        if params.method == Method::Junctura && refined.is_none() { proxy(mesh, PROXY_VERTICES)? } else { None };
+        if params.method == Method::Junctura && refined.is_none() { dense_proxy(mesh)? } else { None };
     let e = match (&refined, &proxied) {
         (None, None) => crate::junction::extract_junctions(mesh, &f, &d, &params)?,
         (Some(r), _) => {

@@ -266,7 +266,7 @@ fn a_noisy_figure_is_smoothed_and_its_limbs_found() {
     assert!(a.extraction.junctions.len() <= 8, "noisy figure: {} junctions for 5 limbs", a.extraction.junctions.len());
 }
 
-/// A figure meshed densely enough (over 50,000 vertices) to be walked on a simplified proxy
+/// A figure meshed densely enough (over 100,000 vertices) to be walked on a simplified proxy
 /// (`mesh::proxy`): its limbs are found at their attachments, the loops lie on the full
 /// mesh's faces, every junction weighs vertices of the full mesh, and re-extracting from
 /// the fields `analyze` returned gives the same junctions.
@@ -275,7 +275,7 @@ fn a_dense_figure_walked_on_a_proxy_finds_its_limbs() {
     let fig = Figure::humanoid(0.3, 0.0);
     let (v, t) = fig.mesh(0.016);
     let mesh = TriMesh::new(v, t).unwrap();
-    assert!(mesh.vertex_count() > junctura::mesh::proxy::PROXY_VERTICES, "{} vertices", mesh.vertex_count());
+    assert!(mesh.vertex_count() > junctura::mesh::proxy::PROXY_ABOVE, "{} vertices", mesh.vertex_count());
     let params = AnalyzeParams::new();
     let a = analyze(&mesh, &params, &Silent).unwrap();
     let e = &a.extraction;

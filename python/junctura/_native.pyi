@@ -249,7 +249,7 @@ class Analysis:
         "small_pieces" (under 1 % of the area: eyes, teeth, buttons), "shells" (open and
         enclosing no volume: planes, hair cards) and "convex_pieces" (spheres, boxes) the
         ones skipped; "boundary_loops" counts holes and open ends; "reoriented_faces" the
-        faces turned to agree with their neighbours; "proxy_vertices" (above 50,000
+        faces turned to agree with their neighbours; "proxy_vertices" (above 100,000
         vertices) the vertices of the simplified copy the junctions were extracted on
         (every vertex gets the results of its nearest one). The rig's counters: "joined_pieces"
         (loose pieces no junction names, joined to the part nearest them), "merged_fragments",

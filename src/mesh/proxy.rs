@@ -23,6 +23,13 @@ use glam::Vec3;
 /// threshold of `sample="auto"`'s sparse rays, [`crate::sdf::Sample::AUTO_VERTICES`]).
 pub const PROXY_VERTICES: usize = crate::sdf::Sample::AUTO_VERTICES;
 
+/// Meshes of more than this many vertices are walked on a proxy ([`dense_proxy`]): twice
+/// [`PROXY_VERTICES`], so that a proxy is a real simplification. A mesh just over
+/// [`PROXY_VERTICES`] would lose a few vertices in seven for little time, and gain the
+/// proxy's own artefacts (a 57,800-vertex head with flat ears got a third junction on the
+/// crown on its 50,000-vertex proxy).
+pub const PROXY_ABOVE: usize = 2 * PROXY_VERTICES;
+
 /// The simplification stops before it moves the surface by more than this share of the
 /// extent (meshoptimizer's relative error): 1 %, well inside a limb (the decimated copies
 /// of the invariance measure allow 2 %). `Regularize` spends part of it on even triangles:
@@ -90,6 +97,15 @@ pub fn proxy(mesh: &TriMesh, max_vertices: usize) -> Result<Option<Proxy>> {
     let simple = TriMesh::new(vertices, triangles)?;
     let nearest = nearest_kept(mesh, &simple, &kept);
     Ok(Some(Proxy { mesh: simple, kept, nearest }))
+}
+
+/// The proxy the extraction walks: `mesh` simplified to about [`PROXY_VERTICES`] vertices
+/// when it has more than [`PROXY_ABOVE`], else `None`.
+///
+/// # Errors
+/// Those of [`proxy`].
+pub fn dense_proxy(mesh: &TriMesh) -> Result<Option<Proxy>> {
+    if mesh.vertex_count() <= PROXY_ABOVE { Ok(None) } else { proxy(mesh, PROXY_VERTICES) }
 }
 
 /// For every vertex of `mesh`, the nearest vertex of `simple` (whose vertex k is `mesh`'s
