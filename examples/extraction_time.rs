@@ -10,12 +10,15 @@
 //! written again here: a body, a head and five limbs on a latitude-longitude grid of
 //! `n_lat` × `n_lon` + 2 vertices). The fields of the first analysis are kept in
 //! `$TMPDIR/junctura-fields-<name>.bin`, so a second run re-extracts without casting rays
-//! (`--fresh` casts them again). `--repeat N` sets the re-extractions (default 3).
+//! (`--fresh` casts them again). `--repeat N` sets the re-extractions (default 3), each made
+//! twice: with `analysis::extract`, which prepares the surface every time, and on the surface
+//! kept by `surface::cached` (the Python API's path, the add-on's slider).
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "a development tool: a panic is a failure")]
 
 use junctura::TriMesh;
-use junctura::analysis::{AnalyzeParams, Denoise, analyze, extract};
+use junctura::analysis::{AnalyzeParams, Denoise, analyze, extract, extract_on};
 use junctura::progress::Silent;
+use junctura::surface::cached;
 use std::time::Instant;
 
 /// `scripts/bench.py`'s `articulated_mesh(n_lat, n_lon)`, in f64 then rounded to f32.
@@ -125,7 +128,7 @@ fn main() {
         ),
         None => panic!("usage: extraction_time (articulated N_LAT N_LON | MESH) [--fresh] [--repeat N]"),
     };
-    let mesh = TriMesh::new(v, t).unwrap();
+    let mesh = TriMesh::new(v.clone(), t.clone()).unwrap();
     println!(
         "{name}: {} vertices, {} faces, read and validated in {:.3} s, {} threads",
         mesh.vertex_count(),
@@ -177,5 +180,32 @@ fn main() {
     };
     if repeat > 0 {
         println!("extract median of {repeat}: {:.4} s wall, {:.3} s cpu", median(&mut wall), median(&mut cpu));
+    }
+    // The Python API's path: the surface kept by `surface::cached` from the first call on.
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
+    for round in 0..=repeat {
+        let (t0, c0) = (Instant::now(), cpu_seconds());
+        let (kept, took) = cached(v.clone(), t.clone(), params.extract.method, Denoise::Auto, &Silent).unwrap();
+        let (e, _, timings) = extract_on(&kept.surface, took, &f, &d, &params.extract).unwrap();
+        let stages: Vec<String> = timings.iter().map(|(s, x)| format!("{s} {x:.3}")).collect();
+        println!(
+            "{} {:.3} s ({}): {} junctions",
+            if round == 0 { "cached surface made, extract" } else { "cached surface kept, extract" },
+            t0.elapsed().as_secs_f64(),
+            stages.join(", "),
+            e.junctions.len()
+        );
+        if round > 0 {
+            wall.push(t0.elapsed().as_secs_f64());
+            cpu.push(cpu_seconds() - c0);
+        }
+    }
+    if repeat > 0 {
+        println!(
+            "extract on the kept surface, median of {repeat}: {:.4} s wall, {:.3} s cpu (the arrays given again \
+             included: copied and compared)",
+            median(&mut wall),
+            median(&mut cpu)
+        );
     }
 }

@@ -10,11 +10,10 @@ use crate::descriptor::{KnnGraph, junction_descriptor, junction_descriptor_with}
 use crate::error::{JuncturaError, Result};
 use crate::junction::improved::{junctura_descriptor, junctura_descriptor_with, smoothed_log_radius};
 use crate::junction::{ExtractParams, Extraction, Method, Rng, extract_junctions_with};
-use crate::mesh::proxy::dense_proxy;
-use crate::mesh::refine::{MIN_VERTICES, refine};
 use crate::mesh::{Prepared, TriMesh};
 use crate::progress::{Monitor, checkpoint};
 use crate::sdf::{SdfContext, SdfParams};
+use crate::surface::Surface;
 use std::str::FromStr;
 use std::time::Instant;
 
@@ -267,48 +266,65 @@ pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) ->
     if params.k_neighbors == 0 {
         return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
     }
-    let t0 = Instant::now();
-    let prepared = Prepared::new(mesh);
-    let took = t0.elapsed().as_secs_f64();
-    let mut a = analyze_prepared(&prepared.mesh, params, monitor)?;
-    a.timings.insert(0, ("prepare", took));
+    let surface = Surface::new(mesh, params.extract.method, params.denoise, monitor)?;
+    analyze_surface(&surface, surface.timings.clone(), params, monitor)
+}
+
+/// [`analyze`] on a surface already made from the mesh ([`Surface::new`], or the cache of
+/// [`crate::surface::cached`]) for the same method and denoise setting. `timings` are the
+/// stages spent on the surface in this call (its [`Surface::timings`] when it was just made).
+///
+/// # Errors
+/// Those of [`analyze`]; [`JuncturaError::InvalidParameter`] when the surface was made for
+/// another method or denoise setting.
+pub fn analyze_surface(
+    surface: &Surface,
+    timings: Timings,
+    params: &AnalyzeParams,
+    monitor: &dyn Monitor,
+) -> Result<Analysis> {
+    params.sdf.validate()?;
+    params.extract.validate()?;
+    if params.k_neighbors == 0 {
+        return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
+    }
+    check_surface(surface, params.extract.method, params.denoise)?;
+    let prepared = &surface.prepared;
+    let mut a = analyze_prepared(surface, params, monitor)?;
+    a.timings.splice(0..0, timings);
     let s = prepared.scale;
     let unit = s.powi(params.descriptor.length_power(params.extract.method));
     Ok(Analysis {
         shape_radius: prepared.to_input(&a.shape_radius).into_iter().map(|f| f * s).collect(),
         descriptor: prepared.to_input(&a.descriptor).into_iter().map(|d| d * unit).collect(),
-        extraction: a.extraction.to_input(&prepared, if params.extract.method == Method::Paper { unit } else { 1.0 }),
+        extraction: a.extraction.to_input(prepared, if params.extract.method == Method::Paper { unit } else { 1.0 }),
         welded_vertices: prepared.welded_vertices,
         ..a
     })
 }
 
-/// [`analyze`] on a prepared surface.
-fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) -> Result<Analysis> {
-    let mut timings = Vec::new();
-    checkpoint(monitor, 0.0, "denoise")?;
-    let t0 = Instant::now();
-    let (smoothed, denoise) = analysed_mesh(mesh, params.extract.method, params.denoise, monitor)?;
-    if denoise.measured() {
-        timings.push(("denoise", t0.elapsed().as_secs_f64()));
+/// The error for a surface made for other settings than `method` and `denoise`.
+fn check_surface(surface: &Surface, method: Method, denoise: Denoise) -> Result<()> {
+    if surface.method != method || surface.denoise_setting != denoise {
+        return Err(JuncturaError::invalid(
+            "surface",
+            format!("one made for method {:?}, denoise {:?}", surface.method, surface.denoise_setting),
+            &format!("one made for method {method:?}, denoise {denoise:?}"),
+        ));
     }
-    let mesh = smoothed.as_ref().unwrap_or(mesh);
-    // A coarse mesh is walked on a refined copy of its surface ([`refine`]; junctura's
-    // method only). Rays are cast from its own vertices, and every field the extraction
-    // reads is carried to the new vertices from them, so that re-extracting from the
-    // fields returned (`extract`) gives the same junctions.
-    let refined = if params.extract.method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
-    // A dense mesh is walked on a simplified copy ([`proxy`]); the same way.
-    let proxied = if params.extract.method == Method::Junctura && refined.is_none() {
-        dense_proxy(mesh)?
-    } else {
-        None
-    };
-    let work = match (&refined, &proxied) {
-        (Some(r), _) => &r.mesh,
-        (None, Some(p)) => &p.mesh,
-        (None, None) => mesh,
-    };
+    Ok(())
+}
+
+/// [`analyze`] on a prepared surface, in its unit. Rays are cast from the vertices of
+/// [`Surface::mesh`]; a coarse mesh is walked on its refined copy and a dense one on its
+/// simplified copy ([`Surface::walked`]), every field the extraction reads carried to that
+/// copy's vertices, so that re-extracting from the fields returned ([`extract`]) gives the
+/// same junctions.
+fn analyze_prepared(surface: &Surface, params: &AnalyzeParams, monitor: &dyn Monitor) -> Result<Analysis> {
+    let mut timings = Vec::new();
+    let denoise = surface.denoise;
+    let (mesh, refined, proxied) = (surface.mesh(), &surface.refined, &surface.proxy);
+    let work = surface.walked();
     checkpoint(monitor, 0.0, "bvh")?;
     // The descriptor's neighbour graph needs only the vertices: it is built while the BVH
     // build, which hardly runs in parallel, leaves the other threads idle.
@@ -332,7 +348,7 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
     timings.push(("shape_radius", t0.elapsed().as_secs_f64()));
     checkpoint(monitor, 0.85, "descriptor")?;
     let t0 = Instant::now();
-    let lift = |x: &[f32]| match (&refined, &proxied) {
+    let lift = |x: &[f32]| match (refined, proxied) {
         (Some(r), _) => r.lift(x),
         (None, Some(p)) => p.restrict(x),
         (None, None) => x.to_vec(),
@@ -354,7 +370,7 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
             params.k_neighbors,
         )?),
     };
-    let descriptor = match &proxied {
+    let descriptor = match proxied {
         Some(p) => p.spread(&descriptor_work),
         None => descriptor_work[..mesh.vertex_count()].to_vec(),
     };
@@ -363,7 +379,7 @@ fn analyze_prepared(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monito
     let t0 = Instant::now();
     // The extraction is told how much noise was smoothed off (none for a clean mesh).
     let extract = ExtractParams { removed_noise: denoise.removed, ..params.extract };
-    let extraction = match (&refined, &proxied) {
+    let extraction = match (refined, proxied) {
         (None, None) => {
             extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &extract, smoothed_log.as_deref())?
         }
@@ -433,23 +449,42 @@ pub fn extract(
             });
         }
     }
-    let prepared = Prepared::new(mesh);
+    let surface = Surface::new(mesh, params.method, denoise, monitor)?;
+    extract_on(&surface, surface.timings.clone(), shape_radius, descriptor, params)
+}
+
+/// [`extract`] on a surface already made from the mesh ([`Surface::new`], or the cache of
+/// [`crate::surface::cached`]) for `params.method`; `timings` as in [`analyze_surface`].
+///
+/// # Errors
+/// Those of [`extract`]; [`JuncturaError::InvalidParameter`] when the surface was made for
+/// another method.
+pub fn extract_on(
+    surface: &Surface,
+    mut timings: Timings,
+    shape_radius: &[f32],
+    descriptor: &[f32],
+    params: &ExtractParams,
+) -> Result<(Extraction, DenoiseInfo, Timings)> {
+    params.validate()?;
+    check_surface(surface, params.method, surface.denoise_setting)?;
+    let prepared = &surface.prepared;
+    for (name, x) in [("shape_radius", shape_radius), ("descriptor", descriptor)] {
+        if x.len() != prepared.input_vertex_count() {
+            return Err(JuncturaError::Shape {
+                name: name.into(),
+                got: format!("({},)", x.len()),
+                expected: format!("({},)", prepared.input_vertex_count()),
+            });
+        }
+    }
     let f: Vec<f32> = prepared.from_input(shape_radius).into_iter().map(|f| f / prepared.scale).collect();
     let d = prepared.from_input(descriptor);
-    let mut timings = Vec::new();
     let t0 = Instant::now();
-    let (smoothed, info) = analysed_mesh(&prepared.mesh, params.method, denoise, monitor)?;
-    // The same stage names as `analyze`'s: the smoothing is not the extraction's time.
-    if info.measured() {
-        timings.push(("denoise", t0.elapsed().as_secs_f64()));
-    }
-    let t0 = Instant::now();
+    let info = surface.denoise;
     let params = ExtractParams { removed_noise: info.removed, ..*params };
-    let mesh = smoothed.as_ref().unwrap_or(&prepared.mesh);
-    let refined = if params.method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
-    let proxied =
-        if params.method == Method::Junctura && refined.is_none() { dense_proxy(mesh)? } else { None };
-    let e = match (&refined, &proxied) {
+    let (mesh, refined, proxied) = (surface.mesh(), &surface.refined, &surface.proxy);
+    let e = match (refined, proxied) {
         (None, None) => crate::junction::extract_junctions(mesh, &f, &d, &params)?,
         (Some(r), _) => {
             crate::junction::extract_junctions(&r.mesh, &r.lift(&f), &r.lift(&d), &params)?.to_base(r, mesh)
@@ -460,7 +495,7 @@ pub fn extract(
     };
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
     // The descriptor came in the input's unit: so do the paper method's scores.
-    Ok((e.to_input(&prepared, 1.0), info, timings))
+    Ok((e.to_input(prepared, 1.0), info, timings))
 }
 
 /// Maps a stage's [0, 1] progress into [lo, hi] of the whole run.

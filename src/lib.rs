@@ -29,3 +29,4 @@ pub mod progress_bar;
 mod python;
 pub mod rig;
 pub mod sdf;
+pub mod surface;

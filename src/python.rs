@@ -503,14 +503,18 @@ fn vec3(py: Python<'_>, v: glam::Vec3) -> Py<PyAny> {
 
 fn build_analysis<'py>(
     py: Python<'py>,
-    mesh: &TriMesh,
+    kept: &crate::surface::CachedSurface,
     shape_radius: Vec<f32>,
     descriptor: Vec<f32>,
     extraction: crate::junction::Extraction,
     extra: &[(&str, f64)],
     root_part: Option<usize>,
 ) -> PyResult<Bound<'py, PyAnalysis>> {
-    let rig = py.detach(|| crate::rig::build_rig(mesh, &extraction, &shape_radius, root_part))?;
+    let mesh = &kept.mesh;
+    let t0 = std::time::Instant::now();
+    let rig =
+        py.detach(|| crate::rig::build_rig_on(mesh, &kept.surface.prepared, &extraction, &shape_radius, root_part))?;
+    let rig_seconds = t0.elapsed().as_secs_f64();
     let junctions = pyo3::types::PyList::empty(py);
     for (index, j) in extraction.junctions.into_iter().enumerate() {
         let jp = rig.junction_parts.get(index).copied().unwrap_or([0, 0]);
@@ -555,6 +559,7 @@ fn build_analysis<'py>(
     for (k, v) in extraction.counters.into_iter().chain(rig.counters.iter().copied()) {
         diag.set_item(k, v as i64)?;
     }
+    timings.set_item("rig", rig_seconds)?;
     diag.set_item("timings", timings)?;
     let parts = pyo3::types::PyList::empty(py);
     for (index, p) in rig.parts.iter().enumerate() {
@@ -687,10 +692,14 @@ fn analyze<'py>(
             );
         }
         let root_part = root_part_from(root_part)?;
-        let mesh = mesh_from(vertices, triangles)?;
+        let v = vertices_from(vertices, "vertices")?;
+        let t = triangles_from(triangles, v.len())?;
         let monitor = PyMonitor::new(progress, cancel);
-        let result = py.detach(|| crate::analysis::analyze(&mesh, &params, &monitor));
-        let a = match result {
+        let result = py.detach(|| {
+            let (kept, took) = crate::surface::cached(v, t, params.extract.method, params.denoise, &monitor)?;
+            crate::analysis::analyze_surface(&kept.surface, took, &params, &monitor).map(|a| (kept, a))
+        });
+        let (kept, a) = match result {
             Ok(a) => a,
             Err(e) => return Err(monitor.into_error(e)),
         };
@@ -705,7 +714,7 @@ fn analyze<'py>(
         info.push(("sampled_vertices", a.sampled_vertices as f64));
         info.push(("welded_vertices", a.welded_vertices as f64));
         info.extend(a.denoise.entries());
-        build_analysis(py, &mesh, a.shape_radius, a.descriptor, a.extraction, &info, root_part)
+        build_analysis(py, &kept, a.shape_radius, a.descriptor, a.extraction, &info, root_part)
     })
 }
 
@@ -728,15 +737,18 @@ fn extract_junctions<'py>(
     guarded(|| {
         let root_part = root_part_from(root_part)?;
         let params = extract_params(threshold_quantile, junction_count, method)?;
-        let mesh = mesh_from(vertices, triangles)?;
-        let f = values_from(shape_radius, "shape_radius", mesh.vertex_count())?;
-        let d = values_from(descriptor, "descriptor", mesh.vertex_count())?;
-        let (e, info, timings) =
-            py.detach(|| crate::analysis::extract(&mesh, &f, &d, &params, denoise.into(), &crate::progress::Silent))?;
+        let v = vertices_from(vertices, "vertices")?;
+        let t = triangles_from(triangles, v.len())?;
+        let f = values_from(shape_radius, "shape_radius", v.len())?;
+        let d = values_from(descriptor, "descriptor", v.len())?;
+        let (kept, (e, info, timings)) = py.detach(|| {
+            let (kept, took) = crate::surface::cached(v, t, params.method, denoise.into(), &crate::progress::Silent)?;
+            crate::analysis::extract_on(&kept.surface, took, &f, &d, &params).map(|r| (kept, r))
+        })?;
         let names: Vec<String> = timings.iter().map(|(k, _)| format!("seconds_{k}")).collect();
         let mut extra: Vec<(&str, f64)> = names.iter().map(String::as_str).zip(timings.iter().map(|t| t.1)).collect();
         extra.extend(info.entries());
-        build_analysis(py, &mesh, f, d, e, &extra, root_part)
+        build_analysis(py, &kept, f, d, e, &extra, root_part)
     })
 }
 

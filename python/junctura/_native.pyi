@@ -239,7 +239,7 @@ class Analysis:
     @property
     def diagnostics(self) -> dict[str, object]:
         """Mesh diagnostics, counters and "timings" (seconds per stage: "prepare", "bvh",
-        "shape_radius", "descriptor", "junctions" one after another, "denoise" after
+        "shape_radius", "descriptor", "junctions", "rig" one after another, "denoise" after
         "prepare" when measured; the descriptor's "neighbour_graph" is built during "bvh",
         on the other threads). "welded_vertices" counts the input vertices that were
         copies of another (within 1e-5 of the bounding-box diagonal, as exporters write
@@ -339,6 +339,12 @@ def extract_junctions(
     """Junctions from per-vertex fields already computed (no rays are cast): on analyze's
     shape_radius and descriptor it reproduces analyze's junctions (given the same method
     and denoise, a noisy mesh is smoothed the same way before the extraction).
+
+    The surface made from the mesh before any ray (welded, at unit scale, smoothed, and
+    above 100,000 vertices its simplified copy) is kept from the last analyze or
+    extract_junctions call and used again when the vertices and triangles are the same,
+    bit for bit, with the same method and denoise: re-extracting a 1M-vertex mesh at
+    another threshold takes about a second instead of five. One mesh is kept at a time.
 
     Raises:
         JuncturaError: bad arrays or parameters.

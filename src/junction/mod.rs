@@ -239,16 +239,10 @@ impl Extraction {
     /// loop point moves onto the nearest face of `base` (within the proxy's error of it).
     /// Centres, normals, radii and scores stay.
     pub fn from_proxy(self, proxy: &crate::mesh::proxy::Proxy, base: &TriMesh) -> Extraction {
-        use crate::mesh::proxy::{faces_of_vertices, onto_surface};
-        use kiddo::{ImmutableKdTree, SquaredEuclidean};
+        use crate::mesh::proxy::onto_surface;
+        use kiddo::SquaredEuclidean;
         let n = base.vertex_count();
-        // The input vertices standing for every proxy vertex (those nearest to it).
-        let mut members: Vec<Vec<u32>> = vec![Vec::new(); proxy.mesh.vertex_count()];
-        for (v, &k) in proxy.nearest.iter().enumerate() {
-            members[k as usize].push(v as u32);
-        }
-        let faces_of = faces_of_vertices(base);
-        let tree: Option<ImmutableKdTree<f32, 3>> = ImmutableKdTree::new_from_slice(base.vertices()).ok();
+        let (members, faces_of, tree) = (&proxy.members, &proxy.faces_of, &proxy.tree);
         let junctions: Vec<Junction> = self
             .junctions
             .into_iter()
@@ -257,7 +251,7 @@ impl Extraction {
                     .vertices
                     .iter()
                     .zip(&j.weights)
-                    .flat_map(|(&k, &w)| members[k as usize].iter().map(move |&v| (v, w)))
+                    .flat_map(|(&k, &w)| members.get(k as usize).iter().map(move |&v| (v, w)))
                     .collect();
                 pairs.sort_unstable_by_key(|x| x.0);
                 let (vertices, weights) = pairs.into_iter().unzip();
@@ -265,9 +259,9 @@ impl Extraction {
                     .loop_points
                     .iter()
                     .map(|&q| {
-                        let Some(tree) = &tree else { return q };
+                        let Some(tree) = tree else { return q };
                         let nearest = tree.query(&q).nearest_one::<SquaredEuclidean<f32>>().execute().item;
-                        onto_surface(base, &faces_of, nearest, Vec3::from(q)).to_array()
+                        onto_surface(base, faces_of, nearest, Vec3::from(q)).to_array()
                     })
                     .collect();
                 Junction { vertices, weights, loop_points, ..j }

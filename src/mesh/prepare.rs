@@ -64,6 +64,16 @@ impl<'a> Prepared<'a> {
         Prepared { mesh, vertex_of_input, scale: 1.0 / scale_to_unit, welded_vertices }
     }
 
+    /// This surface holding its own mesh (a copy of the input where it was the input).
+    pub fn into_owned(self) -> Prepared<'static> {
+        Prepared {
+            mesh: Cow::Owned(self.mesh.into_owned()),
+            vertex_of_input: self.vertex_of_input,
+            scale: self.scale,
+            welded_vertices: self.welded_vertices,
+        }
+    }
+
     /// Number of input vertices.
     pub fn input_vertex_count(&self) -> usize {
         self.vertex_of_input.as_ref().map_or(self.mesh.vertex_count(), Vec::len)

@@ -37,7 +37,7 @@ pub const PROXY_ABOVE: usize = 2 * PROXY_VERTICES;
 pub const PROXY_MAX_ERROR: f32 = 0.01;
 
 /// A simplified copy of a mesh and how its vertices relate to the mesh's.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Proxy {
     /// The simplified mesh.
     pub mesh: TriMesh,
@@ -45,6 +45,48 @@ pub struct Proxy {
     pub kept: Vec<u32>,
     /// The proxy vertex nearest to every input vertex (itself where it was kept).
     pub nearest: Vec<u32>,
+    /// The input vertices nearest to every proxy vertex (those [`Proxy::nearest`] names it
+    /// for), ascending.
+    pub members: PerVertex,
+    /// The input's faces around every input vertex.
+    pub faces_of: PerVertex,
+    /// The input's vertices, for the nearest one to a point (`None` for a mesh kiddo cannot
+    /// hold).
+    pub tree: Option<kiddo::ImmutableKdTree<f32, 3>>,
+}
+
+/// A list of indices per vertex, packed in one array: vertex v's are
+/// `items[start[v]..start[v + 1]]`.
+#[derive(Debug, Clone)]
+pub struct PerVertex {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl PerVertex {
+    /// The lists of `n` vertices from (vertex, item) pairs, each list in the pairs' order.
+    fn from_pairs(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> PerVertex {
+        let mut start = vec![0u32; n + 1];
+        for (v, _) in pairs.clone() {
+            start[v as usize + 1] += 1;
+        }
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut at = start.clone();
+        let mut items = vec![0u32; start[n] as usize];
+        for (v, x) in pairs {
+            items[at[v as usize] as usize] = x;
+            at[v as usize] += 1;
+        }
+        PerVertex { start, items }
+    }
+
+    /// The list of vertex `v`.
+    #[inline]
+    pub fn get(&self, v: usize) -> &[u32] {
+        &self.items[self.start[v] as usize..self.start[v + 1] as usize]
+    }
 }
 
 impl Proxy {
@@ -96,7 +138,10 @@ pub fn proxy(mesh: &TriMesh, max_vertices: usize) -> Result<Option<Proxy>> {
         simplified.chunks_exact(3).map(|f| [f[0], f[1], f[2]].map(|i| index[i as usize])).collect();
     let simple = TriMesh::new(vertices, triangles)?;
     let nearest = nearest_kept(mesh, &simple, &kept);
-    Ok(Some(Proxy { mesh: simple, kept, nearest }))
+    let members = PerVertex::from_pairs(simple.vertex_count(), nearest.iter().enumerate().map(|(v, &k)| (k, v as u32)));
+    let faces_of = faces_of_vertices(mesh);
+    let tree = kiddo::ImmutableKdTree::new_from_slice(mesh.vertices()).ok();
+    Ok(Some(Proxy { mesh: simple, kept, nearest, members, faces_of, tree }))
 }
 
 /// The proxy the extraction walks: `mesh` simplified to about [`PROXY_VERTICES`] vertices
@@ -130,9 +175,9 @@ fn nearest_kept(mesh: &TriMesh, simple: &TriMesh, kept: &[u32]) -> Vec<u32> {
 
 /// The point of `mesh`'s surface nearest to `p` among the faces around its nearest vertex
 /// (`faces_of` lists them per vertex): a loop point of the proxy put on the mesh's faces.
-pub fn onto_surface(mesh: &TriMesh, faces_of: &[Vec<u32>], nearest_vertex: u32, p: Vec3) -> Vec3 {
+pub fn onto_surface(mesh: &TriMesh, faces_of: &PerVertex, nearest_vertex: u32, p: Vec3) -> Vec3 {
     let mut best = (f32::INFINITY, mesh.position(nearest_vertex as usize));
-    for &f in &faces_of[nearest_vertex as usize] {
+    for &f in faces_of.get(nearest_vertex as usize) {
         let [a, b, c] = mesh.triangles()[f as usize].map(|v| mesh.position(v as usize));
         let q = closest_on_triangle(p, a, b, c);
         let d = q.distance_squared(p);
@@ -144,14 +189,12 @@ pub fn onto_surface(mesh: &TriMesh, faces_of: &[Vec<u32>], nearest_vertex: u32, 
 }
 
 /// The faces around every vertex of `mesh`.
-pub fn faces_of_vertices(mesh: &TriMesh) -> Vec<Vec<u32>> {
-    let mut out = vec![Vec::new(); mesh.vertex_count()];
-    for (f, t) in mesh.triangles().iter().enumerate() {
-        for &v in t {
-            out[v as usize].push(f as u32);
-        }
-    }
-    out
+pub fn faces_of_vertices(mesh: &TriMesh) -> PerVertex {
+    let t = mesh.triangles();
+    PerVertex::from_pairs(
+        mesh.vertex_count(),
+        t.iter().enumerate().flat_map(|(f, t)| t.iter().map(move |&v| (v, f as u32))),
+    )
 }
 
 /// The point of triangle abc nearest to p (Ericson, Real-Time Collision Detection, 5.1.5).

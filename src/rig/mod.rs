@@ -83,6 +83,20 @@ pub fn build_rig(
     shape_radius: &[f32],
     root_part: Option<usize>,
 ) -> Result<Rig> {
+    build_rig_on(mesh, &Prepared::new(mesh), extraction, shape_radius, root_part)
+}
+
+/// [`build_rig`] with `mesh`'s prepared surface already made ([`Prepared::new`] of `mesh`).
+///
+/// # Errors
+/// Those of [`build_rig`].
+pub fn build_rig_on(
+    mesh: &TriMesh,
+    prepared: &Prepared<'_>,
+    extraction: &Extraction,
+    shape_radius: &[f32],
+    root_part: Option<usize>,
+) -> Result<Rig> {
     let n = mesh.vertex_count();
     if shape_radius.len() != n {
         return Err(JuncturaError::Shape {
@@ -98,7 +112,13 @@ pub fn build_rig(
             expected: format!("indices below {n}"),
         });
     }
-    let prepared = Prepared::new(mesh);
+    if prepared.input_vertex_count() != n {
+        return Err(JuncturaError::Shape {
+            name: "prepared surface".into(),
+            got: format!("({},)", prepared.input_vertex_count()),
+            expected: format!("({n},)"),
+        });
+    }
     let m: &TriMesh = &prepared.mesh;
     let s = prepared.scale;
     let inv = 1.0 / s;

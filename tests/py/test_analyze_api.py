@@ -219,3 +219,22 @@ def test_a_noisy_mesh_is_smoothed_first_unless_asked_not_to():
     assert off.diagnostics["denoise_passes"] == 0
     paper = junctura.analyze(noisy, t, method="paper")
     assert paper.diagnostics["denoise_passes"] == 0  # the paper's method is kept as written
+
+
+def test_arrays_changed_in_place_are_a_new_mesh():
+    """The surface kept between calls (for the threshold slider) is only reused for the same
+    vertices and triangles: arrays mirrored in place after `analyze` give the mirrored
+    junction, and the same arrays again give the same loops."""
+    v, t = capsule_figure()
+    a = junctura.analyze(v, t)
+    again = junctura.extract_junctions(v, t, a.shape_radius, a.descriptor)
+    assert [j.loop.tolist() for j in again.junctions] == [j.loop.tolist() for j in a.junctions]
+    limb = [j for j in a.junctions if abs(j.center[2] - 0.954) < 0.3]
+    assert limb, [j.center for j in a.junctions]
+    v[:, 2] *= -1.0
+    t[:, [1, 2]] = t[:, [2, 1]].copy()
+    b = junctura.extract_junctions(v, t, a.shape_radius, a.descriptor)
+    assert b.junctions and all(j.center[2] < 0 for j in b.junctions if abs(j.center[2]) > 0.5)
+    assert any(abs(j.center[2] + 0.954) < 0.3 for j in b.junctions), [j.center for j in b.junctions]
+    # Every loop lies on the mirrored surface: below the body's middle where the limb is.
+    assert all(j.loop[:, 2].max() < 0 for j in b.junctions if j.center[2] < -0.5)
