@@ -13,6 +13,7 @@
 pub mod convexity;
 pub mod denoise;
 mod fans;
+mod grouped;
 mod io;
 mod orientation;
 pub mod parts;

@@ -3,7 +3,6 @@
 //! back), then every component whose signed volume is negative turned inside out.
 
 use glam::DVec3;
-use rayon::slice::ParallelSliceMut;
 use std::collections::VecDeque;
 
 /// Turns faces so that the two faces on every edge they alone share traverse it in
@@ -11,18 +10,20 @@ use std::collections::VecDeque;
 /// patch keeping the orientation most of its faces have; a non-orientable patch keeps the
 /// first orientation each face gets. Returns how many faces were turned.
 pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool]) -> usize {
-    // Directed edges (min, max, face, forward) of the non-degenerate faces, sorted.
-    let mut edges: Vec<(u32, u32, u32, bool)> = Vec::with_capacity(3 * triangles.len());
-    for (f, t) in triangles.iter().enumerate() {
-        if degenerate[f] {
-            continue;
+    // Directed edges (max, face, forward) of the non-degenerate faces grouped by their
+    // lower vertex, in the order of sorting (min, max, face, forward).
+    let n = super::topology::vertex_bound(triangles);
+    let (start, upper) = super::grouped::grouped(n, |push| {
+        for (f, t) in triangles.iter().enumerate() {
+            if degenerate[f] {
+                continue;
+            }
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                push(a.min(b), (a.max(b), f as u32, a < b));
+            }
         }
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            edges.push((a.min(b), a.max(b), f as u32, a < b));
-        }
-    }
-    edges.par_sort_unstable();
+    });
     // The other face of every face's edges shared by exactly two faces, and whether the two
     // go the same way along it (then one of them must turn): at most one per edge, so three
     // per face, in a flat array (with their count) rather than a list per face.
@@ -32,19 +33,22 @@ pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool
         slots[*count as usize] = (g, same);
         *count += 1;
     };
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i + 1;
-        while j < edges.len() && edges[j].0 == edges[i].0 && edges[j].1 == edges[i].1 {
-            j += 1;
+    for v in 0..n {
+        let edges = &upper[start[v] as usize..start[v + 1] as usize];
+        let mut i = 0;
+        while i < edges.len() {
+            let mut j = i + 1;
+            while j < edges.len() && edges[j].0 == edges[i].0 {
+                j += 1;
+            }
+            if j - i == 2 {
+                let (x, y) = (edges[i], edges[i + 1]);
+                let same = x.2 == y.2;
+                link(x.1, y.1, same);
+                link(y.1, x.1, same);
+            }
+            i = j;
         }
-        if j - i == 2 {
-            let (x, y) = (edges[i], edges[i + 1]);
-            let same = x.3 == y.3;
-            link(x.2, y.2, same);
-            link(y.2, x.2, same);
-        }
-        i = j;
     }
     let mut flip = vec![false; triangles.len()];
     let mut seen = vec![false; triangles.len()];

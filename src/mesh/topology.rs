@@ -1,6 +1,11 @@
 //! Mesh connectivity: connected components, edge classification, one-ring adjacency (CSR).
 
-use rayon::slice::ParallelSliceMut;
+use super::grouped::grouped;
+
+/// One more than the largest vertex index of `triangles` (0 for none).
+pub(crate) fn vertex_bound(triangles: &[[u32; 3]]) -> usize {
+    triangles.iter().flatten().max().map_or(0, |&m| m as usize + 1)
+}
 
 /// Counts of edge kinds over the non-degenerate faces.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -23,27 +28,35 @@ pub struct VertexAdjacency {
 impl VertexAdjacency {
     /// Builds the adjacency of `n` vertices from the non-degenerate `triangles`.
     pub fn from_triangles(n: usize, triangles: &[[u32; 3]], degenerate: &[bool]) -> Self {
-        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 6);
-        for (f, t) in triangles.iter().enumerate() {
-            if degenerate[f] {
-                continue;
+        let (start, mut neighbors) = grouped(n, |push| {
+            for (f, t) in triangles.iter().enumerate() {
+                if degenerate[f] {
+                    continue;
+                }
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    push(a, b);
+                    push(b, a);
+                }
             }
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                pairs.push((a, b));
-                pairs.push((b, a));
-            }
-        }
-        pairs.par_sort_unstable();
-        pairs.dedup();
+        });
+        // Every neighbour once (both faces of an edge name it), in place.
         let mut offsets = vec![0u32; n + 1];
-        for &(a, _) in &pairs {
-            offsets[a as usize + 1] += 1;
+        let mut kept = 0usize;
+        for v in 0..n {
+            let mut last = None;
+            for i in start[v] as usize..start[v + 1] as usize {
+                let b = neighbors[i];
+                if last != Some(b) {
+                    neighbors[kept] = b;
+                    kept += 1;
+                    last = Some(b);
+                }
+            }
+            offsets[v + 1] = kept as u32;
         }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let neighbors = pairs.into_iter().map(|(_, b)| b).collect();
+        neighbors.truncate(kept);
+        neighbors.shrink_to_fit();
         VertexAdjacency { offsets, neighbors }
     }
 
@@ -113,32 +126,15 @@ pub(crate) fn components(n: usize, triangles: &[[u32; 3]], degenerate: &[bool]) 
 
 /// Classifies the undirected edges of the non-degenerate faces.
 pub(crate) fn edge_info(triangles: &[[u32; 3]], degenerate: &[bool]) -> EdgeInfo {
-    let mut e: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 3);
-    for (f, t) in triangles.iter().enumerate() {
-        if degenerate[f] {
-            continue;
-        }
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            e.push((a.min(b), a.max(b)));
-        }
-    }
-    e.par_sort_unstable();
     let mut info = EdgeInfo::default();
-    let mut i = 0;
-    while i < e.len() {
-        let mut j = i + 1;
-        while j < e.len() && e[j] == e[i] {
-            j += 1;
-        }
+    for_each_edge(triangles, degenerate, |_, faces| {
         info.edges += 1;
-        match j - i {
+        match faces {
             1 => info.boundary += 1,
             2 => {}
             _ => info.non_manifold += 1,
         }
-        i = j;
-    }
+    });
     info
 }
 
@@ -161,6 +157,35 @@ impl PartialOrd for NearestFirst {
     }
 }
 
+/// Every undirected edge of the non-degenerate faces once, by ascending (lower, upper)
+/// vertex: `visit(lower, faces)` with the number of faces on it.
+fn for_each_edge(triangles: &[[u32; 3]], degenerate: &[bool], mut visit: impl FnMut(u32, usize)) {
+    let n = vertex_bound(triangles);
+    let (start, upper) = grouped(n, |push| {
+        for (f, t) in triangles.iter().enumerate() {
+            if degenerate[f] {
+                continue;
+            }
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                push(a.min(b), a.max(b));
+            }
+        }
+    });
+    for v in 0..n {
+        let e = &upper[start[v] as usize..start[v + 1] as usize];
+        let mut i = 0;
+        while i < e.len() {
+            let mut j = i + 1;
+            while j < e.len() && e[j] == e[i] {
+                j += 1;
+            }
+            visit(v as u32, j - i);
+            i = j;
+        }
+    }
+}
+
 /// Per component (`component_per_vertex`, `components` of them), whether it is closed:
 /// every edge of its non-degenerate faces has exactly two faces.
 pub(crate) fn closed_components(
@@ -169,28 +194,11 @@ pub(crate) fn closed_components(
     component_per_vertex: &[u32],
     components: usize,
 ) -> Vec<bool> {
-    let mut e: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 3);
-    for (f, t) in triangles.iter().enumerate() {
-        if degenerate[f] {
-            continue;
-        }
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            e.push((a.min(b), a.max(b)));
-        }
-    }
-    e.par_sort_unstable();
     let mut closed = vec![true; components];
-    let mut i = 0;
-    while i < e.len() {
-        let mut j = i + 1;
-        while j < e.len() && e[j] == e[i] {
-            j += 1;
+    for_each_edge(triangles, degenerate, |lower, faces| {
+        if faces != 2 {
+            closed[component_per_vertex[lower as usize] as usize] = false;
         }
-        if j - i != 2 {
-            closed[component_per_vertex[e[i].0 as usize] as usize] = false;
-        }
-        i = j;
-    }
+    });
     closed
 }
