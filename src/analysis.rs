@@ -331,7 +331,7 @@ fn analyze_prepared(surface: &Surface, params: &AnalyzeParams, monitor: &dyn Mon
     let t0 = Instant::now();
     let junction_kind = params.descriptor == DescriptorKind::Junction;
     let (ctx, graph) = rayon::join(
-        || SdfContext::new(mesh),
+        || SdfContext::with_bvh(mesh, surface.bvh()),
         || {
             let t = Instant::now();
             junction_kind.then(|| KnnGraph::new(work.vertices(), params.k_neighbors).map(|g| (g, t.elapsed())))

@@ -12,17 +12,17 @@
 //! It holds one mesh at a time: a pipeline over many meshes replaces it on every call.
 
 use crate::analysis::{Denoise, DenoiseInfo, Timings, analysed_mesh};
+use crate::bvh::MeshBvh;
 use crate::error::Result;
 use crate::junction::Method;
 use crate::mesh::proxy::{Proxy, dense_proxy};
 use crate::mesh::refine::{MIN_VERTICES, Refined, refine};
 use crate::mesh::{Prepared, TriMesh};
 use crate::progress::{Monitor, checkpoint};
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 use std::time::Instant;
 
 /// The mesh an analysis walks, and the copies it walks on.
-#[derive(Debug)]
 pub struct Surface {
     /// The input welded and at unit scale, with the maps back to the input's vertices.
     pub prepared: Prepared<'static>,
@@ -41,6 +41,20 @@ pub struct Surface {
     /// Seconds spent making it: "prepare" (welding, scaling, the refined or simplified copy)
     /// and "denoise" when the mesh was measured.
     pub timings: Timings,
+    /// The BVH of [`Surface::mesh`], built on first use ([`Surface::bvh`]).
+    bvh: OnceLock<MeshBvh>,
+}
+
+impl std::fmt::Debug for Surface {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Surface")
+            .field("vertices", &self.mesh().vertex_count())
+            .field("walked_vertices", &self.walked().vertex_count())
+            .field("method", &self.method)
+            .field("denoise_setting", &self.denoise_setting)
+            .field("bvh_built", &self.bvh.get().is_some())
+            .finish_non_exhaustive()
+    }
 }
 
 impl Surface {
@@ -68,12 +82,33 @@ impl Surface {
         if info.measured() {
             timings.push(("denoise", smoothing));
         }
-        Ok(Surface { prepared, smoothed, denoise: info, refined, proxy, method, denoise_setting: denoise, timings })
+        Ok(Surface {
+            prepared,
+            smoothed,
+            denoise: info,
+            refined,
+            proxy,
+            method,
+            denoise_setting: denoise,
+            timings,
+            bvh: OnceLock::new(),
+        })
     }
 
     /// The mesh the rays are cast on: the prepared mesh, or its smoothed copy.
     pub fn mesh(&self) -> &TriMesh {
         self.smoothed.as_ref().unwrap_or(&self.prepared.mesh)
+    }
+
+    /// The BVH of [`Surface::mesh`]: built by the first call, kept with the surface, so
+    /// that a surface kept by [`cached`] casts rays again without building it.
+    pub fn bvh(&self) -> &MeshBvh {
+        self.bvh.get_or_init(|| MeshBvh::new(self.mesh()))
+    }
+
+    /// Whether [`Surface::bvh`] has been built.
+    pub fn has_bvh(&self) -> bool {
+        self.bvh.get().is_some()
     }
 
     /// The mesh the extraction walks: the refined or simplified copy of [`Surface::mesh`],
@@ -137,6 +172,8 @@ pub fn cached(
         }
         return Ok((last, timings));
     }
+    // The kept surface goes first: two large meshes are not held at once.
+    *LAST.lock().unwrap_or_else(PoisonError::into_inner) = None;
     let mesh = TriMesh::new(vertices, triangles.clone())?;
     let surface = Surface::new(&mesh, method, denoise, monitor)?;
     let timings = surface.timings.clone();
@@ -161,6 +198,10 @@ mod tests {
         let (a, _) = cached(v.clone(), t.clone(), junctura, Denoise::Auto, &Silent).unwrap();
         let (b, timings) = cached(v.clone(), t.clone(), junctura, Denoise::Auto, &Silent).unwrap();
         assert!(Arc::ptr_eq(&a, &b), "the same arrays made a new surface");
+        // The BVH is built once and kept with it.
+        assert!(!b.surface.has_bvh());
+        let first: *const MeshBvh = a.surface.bvh();
+        assert!(b.surface.has_bvh() && std::ptr::eq(first, b.surface.bvh()));
         assert_eq!(timings.iter().map(|t| t.0).collect::<Vec<_>>(), vec!["prepare", "denoise"]);
         let mut moved = v.clone();
         moved[7][1] = f32::from_bits(moved[7][1].to_bits() + 1);

@@ -344,7 +344,9 @@ def extract_junctions(
     above 100,000 vertices its simplified copy) is kept from the last analyze or
     extract_junctions call and used again when the vertices and triangles are the same,
     bit for bit, with the same method and denoise: re-extracting a 1M-vertex mesh at
-    another threshold takes about a second instead of five. One mesh is kept at a time.
+    another threshold takes about a second instead of seven. Its BVH is kept too, so
+    analyze on the same mesh again (another ray count or seed) does not build it. One mesh
+    is kept at a time.
 
     Raises:
         JuncturaError: bad arrays or parameters.

@@ -28,7 +28,23 @@ pub struct SdfResult {
 /// Reusable state for the shape radius of one mesh: the BVH and the ray pattern.
 pub struct SdfContext<'m> {
     mesh: &'m TriMesh,
-    bvh: MeshBvh,
+    bvh: Held<'m>,
+}
+
+/// A BVH built for the context, or one lent to it (kept with the mesh's surface).
+enum Held<'m> {
+    Own(MeshBvh),
+    Lent(&'m MeshBvh),
+}
+
+impl std::ops::Deref for Held<'_> {
+    type Target = MeshBvh;
+    fn deref(&self) -> &MeshBvh {
+        match self {
+            Held::Own(b) => b,
+            Held::Lent(b) => b,
+        }
+    }
 }
 
 /// Vertices per block between progress reports and cancel checks.
@@ -37,7 +53,12 @@ const BLOCK: usize = 4096;
 impl<'m> SdfContext<'m> {
     /// Builds the BVH of `mesh` once.
     pub fn new(mesh: &'m TriMesh) -> Self {
-        SdfContext { mesh, bvh: MeshBvh::new(mesh) }
+        SdfContext { mesh, bvh: Held::Own(MeshBvh::new(mesh)) }
+    }
+
+    /// The context of `mesh` with its BVH already built (`MeshBvh::new(mesh)`).
+    pub fn with_bvh(mesh: &'m TriMesh, bvh: &'m MeshBvh) -> Self {
+        SdfContext { mesh, bvh: Held::Lent(bvh) }
     }
 
     /// The BVH, for other queries.
