@@ -238,3 +238,17 @@ def test_arrays_changed_in_place_are_a_new_mesh():
     assert any(abs(j.center[2] + 0.954) < 0.3 for j in b.junctions), [j.center for j in b.junctions]
     # Every loop lies on the mirrored surface: below the body's middle where the limb is.
     assert all(j.loop[:, 2].max() < 0 for j in b.junctions if j.center[2] < -0.5)
+
+
+def test_a_kept_surface_gives_what_a_new_one_gives():
+    """analyze on a kept surface (its prepared mesh and BVH made by an earlier call) gives
+    the bits a newly made one gives."""
+    v, t = capsule_figure()
+    other_v, other_t = icosphere(2)
+    junctura.analyze(other_v, other_t)  # keeps another mesh: the next call makes its own
+    fresh = junctura.analyze(v, t, ray_seed=1, ray_count=24)
+    junctura.analyze(v, t)  # the same arrays: kept, BVH included
+    kept = junctura.analyze(v, t, ray_seed=1, ray_count=24)
+    np.testing.assert_array_equal(kept.shape_radius, fresh.shape_radius)
+    np.testing.assert_array_equal(kept.descriptor, fresh.descriptor)
+    assert [j.loop.tolist() for j in kept.junctions] == [j.loop.tolist() for j in fresh.junctions]
