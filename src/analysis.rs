@@ -323,25 +323,33 @@ fn check_surface(surface: &Surface, method: Method, denoise: Denoise) -> Result<
 fn analyze_prepared(surface: &Surface, params: &AnalyzeParams, monitor: &dyn Monitor) -> Result<Analysis> {
     let mut timings = Vec::new();
     let denoise = surface.denoise;
-    let (mesh, refined, proxied) = (surface.mesh(), &surface.refined, &surface.proxy);
-    let work = surface.walked();
+    let (mesh, refined) = (surface.mesh(), &surface.refined);
     checkpoint(monitor, 0.0, "bvh")?;
-    // The descriptor's neighbour graph needs only the vertices: it is built while the BVH
-    // build, which hardly runs in parallel, leaves the other threads idle.
+    // A dense mesh's simplified copy (one thread) and the descriptor's neighbour graph on
+    // the mesh walked are made while the BVH build, which hardly runs in parallel, leaves
+    // the other threads idle.
     let t0 = Instant::now();
     let junction_kind = params.descriptor == DescriptorKind::Junction;
-    let (ctx, graph) = rayon::join(
+    let (ctx, walk) = rayon::join(
         || SdfContext::with_bvh(mesh, surface.bvh()),
-        || {
+        || -> Result<_> {
             let t = Instant::now();
-            junction_kind.then(|| KnnGraph::new(work.vertices(), params.k_neighbors).map(|g| (g, t.elapsed())))
+            let proxied = surface.proxy()?;
+            let simplified = t.elapsed();
+            let work = surface.walked()?;
+            let t = Instant::now();
+            let graph = junction_kind.then(|| KnnGraph::new(work.vertices(), params.k_neighbors)).transpose()?;
+            Ok((proxied, simplified, work, graph, t.elapsed()))
         },
     );
     timings.push(("bvh", t0.elapsed().as_secs_f64()));
-    let graph = graph.transpose()?.map(|(g, took)| {
-        timings.push(("neighbour_graph", took.as_secs_f64()));
-        g
-    });
+    let (proxied, simplified, work, graph, graph_took) = walk?;
+    if proxied.is_some() {
+        timings.push(("proxy", simplified.as_secs_f64()));
+    }
+    if graph.is_some() {
+        timings.push(("neighbour_graph", graph_took.as_secs_f64()));
+    }
     let t0 = Instant::now();
     let scaled = Scaled { inner: monitor, lo: 0.02, hi: 0.85 };
     let sdf = ctx.compute(&params.sdf, &scaled)?;
@@ -480,10 +488,15 @@ pub fn extract_on(
     }
     let f: Vec<f32> = prepared.from_input(shape_radius).into_iter().map(|f| f / prepared.scale).collect();
     let d = prepared.from_input(descriptor);
-    let t0 = Instant::now();
     let info = surface.denoise;
     let params = ExtractParams { removed_noise: info.removed, ..*params };
-    let (mesh, refined, proxied) = (surface.mesh(), &surface.refined, &surface.proxy);
+    let t = Instant::now();
+    let proxied = surface.proxy()?;
+    if proxied.is_some() {
+        timings.push(("proxy", t.elapsed().as_secs_f64()));
+    }
+    let t0 = Instant::now();
+    let (mesh, refined) = (surface.mesh(), &surface.refined);
     let e = match (refined, proxied) {
         (None, None) => crate::junction::extract_junctions(mesh, &f, &d, &params)?,
         (Some(r), _) => {

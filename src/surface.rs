@@ -4,7 +4,8 @@
 //! [`Surface::new`] does every step that depends on the mesh alone: the prepared surface
 //! ([`Prepared`]: welded, at unit scale), its smoothed copy when it is noisy
 //! ([`analysed_mesh`]), and the copy the extraction walks on, refined when coarse
-//! ([`refine`]) or simplified when dense ([`dense_proxy`]). On a 1M-vertex mesh these take
+//! ([`refine`]) or simplified when dense ([`dense_proxy`], made on first use, as is the
+//! BVH). On a 1M-vertex mesh these take
 //! seconds (welding and rebuilding the mesh about 1.9 s, the proxy 1.3-1.6 s) where the
 //! extraction itself takes 0.6 s; so [`cached`] keeps the last surface made, with its mesh,
 //! and gives it back when the same vertices and triangles (bit for bit), method and denoise
@@ -32,8 +33,10 @@ pub struct Surface {
     pub denoise: DenoiseInfo,
     /// A coarse mesh's refined copy ([`refine`]; `method="junctura"` only).
     pub refined: Option<Refined>,
-    /// A dense mesh's simplified copy ([`dense_proxy`]; `method="junctura"` only).
-    pub proxy: Option<Proxy>,
+    /// Whether a dense mesh is walked on a simplified copy (`method="junctura"`, not refined).
+    simplifies: bool,
+    /// That copy ([`dense_proxy`]), made on first use ([`Surface::proxy`]).
+    proxy: OnceLock<Result<Option<Proxy>>>,
     /// The method and the denoise setting it was made for.
     pub method: Method,
     /// See [`Surface::method`].
@@ -49,7 +52,8 @@ impl std::fmt::Debug for Surface {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Surface")
             .field("vertices", &self.mesh().vertex_count())
-            .field("walked_vertices", &self.walked().vertex_count())
+            .field("refined", &self.refined.is_some())
+            .field("proxy_made", &self.proxy.get().is_some())
             .field("method", &self.method)
             .field("denoise_setting", &self.denoise_setting)
             .field("bvh_built", &self.bvh.get().is_some())
@@ -76,7 +80,7 @@ impl Surface {
         // A coarse mesh is walked on a refined copy of its surface, a dense one on a
         // simplified copy (junctura's method only); rays are cast from its own vertices.
         let refined = if method == Method::Junctura { refine(mesh, MIN_VERTICES)? } else { None };
-        let proxy = if method == Method::Junctura && refined.is_none() { dense_proxy(mesh)? } else { None };
+        let simplifies = method == Method::Junctura && refined.is_none();
         prepare += t0.elapsed().as_secs_f64();
         let mut timings = vec![("prepare", prepare)];
         if info.measured() {
@@ -87,7 +91,8 @@ impl Surface {
             smoothed,
             denoise: info,
             refined,
-            proxy,
+            simplifies,
+            proxy: OnceLock::new(),
             method,
             denoise_setting: denoise,
             timings,
@@ -111,14 +116,30 @@ impl Surface {
         self.bvh.get().is_some()
     }
 
+    /// A dense mesh's simplified copy ([`dense_proxy`]; `method="junctura"` only): made by
+    /// the first call (which `analyze` makes beside the BVH build, which leaves a thread
+    /// idle), kept with the surface.
+    ///
+    /// # Errors
+    /// Those of [`dense_proxy`].
+    pub fn proxy(&self) -> Result<Option<&Proxy>> {
+        if !self.simplifies {
+            return Ok(None);
+        }
+        self.proxy.get_or_init(|| dense_proxy(self.mesh())).as_ref().map(Option::as_ref).map_err(Clone::clone)
+    }
+
     /// The mesh the extraction walks: the refined or simplified copy of [`Surface::mesh`],
     /// or that mesh itself.
-    pub fn walked(&self) -> &TriMesh {
-        match (&self.refined, &self.proxy) {
+    ///
+    /// # Errors
+    /// Those of [`Surface::proxy`].
+    pub fn walked(&self) -> Result<&TriMesh> {
+        Ok(match (&self.refined, self.proxy()?) {
             (Some(r), _) => &r.mesh,
             (None, Some(p)) => &p.mesh,
             (None, None) => self.mesh(),
-        }
+        })
     }
 }
 

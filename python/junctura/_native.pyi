@@ -240,7 +240,8 @@ class Analysis:
     def diagnostics(self) -> dict[str, object]:
         """Mesh diagnostics, counters and "timings" (seconds per stage: "prepare", "bvh",
         "shape_radius", "descriptor", "junctions", "rig" one after another, "denoise" after
-        "prepare" when measured; the descriptor's "neighbour_graph" is built during "bvh",
+        "prepare" when measured, "proxy" (the simplified copy of a mesh over 100,000
+        vertices) made during "bvh"; the descriptor's "neighbour_graph" is built during "bvh",
         on the other threads). "welded_vertices" counts the input vertices that were
         copies of another (within 1e-5 of the bounding-box diagonal, as exporters write
         them along seams): the analysis runs on the welded surface at unit scale, and every
