@@ -377,7 +377,7 @@ def run_cli(exe: Path, mesh: Path, threads: int, out_dir: Path) -> dict:
 
 
 # Timings of work done during another stage (on the other threads), inside its wall time.
-OVERLAPPED = ("neighbour_graph",)
+OVERLAPPED = ("neighbour_graph", "proxy")
 
 
 def fmt_s(x: float) -> str:
@@ -572,7 +572,7 @@ def scaling_rows(tmp: Path, results: list[dict]) -> list[dict]:
 
 
 def scaling_report(rows: list[dict]) -> list[str]:
-    stages = ["prepare", "bvh", "shape_radius", "descriptor", "junctions"]
+    stages = ["prepare", "bvh", "proxy", "shape_radius", "descriptor", "junctions", "rig"]
     lines = ["\nscaling, the articulated shape, 2 threads (seconds; peak resident memory of the process):",
              "| vertices | cast from | " + " | ".join(stages) + " | analyze | re-extract | peak MB |",
              "|---" * (len(stages) + 5) + "|"]
