@@ -13,7 +13,8 @@
 #   make addon-all      one zip per platform of the manifest (linux_x64, windows_x64,
 #                       macos_arm64, macos_x64) in dist/, each validated with the tool
 #   make demo-blender   analyse a built-in figure; save demo/junctura_demo.blend, render demo/junctura_demo.png
-#   make bench-blender  read + analyse + write timings on a ~100k-vertex mesh (printed)
+#   make bench-blender  read + analyse + write and re-extract timings on ~100k- and
+#                       ~1M-vertex meshes (printed)
 #
 # The zip (and its wheel) is built once and installed unchanged into every version.
 
@@ -71,6 +72,7 @@ demo-blender: addon
 
 bench-blender: addon
 	$(PY) scripts/bench_blender.py --zip $(ADDON_ZIP)
+	$(PY) scripts/bench_blender.py --zip $(ADDON_ZIP) --articulated 708 1414 --repeat 2
 
 clean-bpy-venvs:
 	rm -rf $(BPY_VENVS)

@@ -1,10 +1,16 @@
 """Timing of the Blender side on a ~100k-vertex mesh: read, analyse, write (printed only).
 
     python scripts/bench_blender.py [--zip dist/junctura-0.1.0-linux_x64.zip] [--spacing 0.02]
+    python scripts/bench_blender.py --articulated 708 1414   # the 1,001,114-vertex shape
 
-Builds the four-limbed figure from numpy (about 98k vertices at the default spacing),
+Builds the four-limbed figure from numpy (about 98k vertices at the default spacing), or
+with `--articulated N_LAT N_LON` the articulated shape of `scripts/bench.py` (triangles),
 installs the extension into a throw-away user folder, then times
-- the operator as a user runs it (`bpy.ops.mesh.junctura_analyze()`, best of `--repeat`);
+- the operator as a user runs it (`bpy.ops.mesh.junctura_analyze()`): its first run, then
+  the best of `--repeat` more on the same mesh (the surface and its BVH kept);
+- the live re-extraction behind the threshold slider (`bpy.ops.mesh.junctura_extract` at
+  thresholds 0.6 and 0.5 in turn, so every call extracts anew; best of `--repeat`), on the
+  surface the analysis left kept;
 - its parts: reading the mesh (`mesh_io.read_mesh`, with and without the modifier
   path), the analysis (`junctura.analyze`), and each write (attributes, colour,
   vertex groups, loop curves, with mode switching and the run record in the total);
@@ -38,14 +44,21 @@ def main():
     ap.add_argument("--zip", type=Path, default=blender_session.default_zip())
     ap.add_argument("--spacing", type=float, default=0.02)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--articulated", type=int, nargs=2, metavar=("N_LAT", "N_LON"),
+                    help="time bench.py's articulated shape instead of the figure")
     args = ap.parse_args()
     if args.zip is None:
         raise SystemExit("no extension zip in dist/: run `make addon` or pass --zip")
 
     t = time.perf_counter()
-    v, q = junctura_figure.figure_mesh(
-        junctura_figure.four_limbed(), spacing=args.spacing
-    )
+    if args.articulated:
+        import bench
+
+        v, q = bench.articulated_mesh(*args.articulated)
+    else:
+        v, q = junctura_figure.figure_mesh(
+            junctura_figure.four_limbed(), spacing=args.spacing
+        )
     build = time.perf_counter() - t
     bpy, addon = blender_session.start(args.zip)
     io, analysis, ops = addon.mesh_io, addon.analysis, addon.operators
@@ -54,7 +67,16 @@ def main():
     ctx = bpy.context
     params = dict(analysis.DEFAULTS, use_modifiers=True)
 
+    t = time.perf_counter()
+    bpy.ops.mesh.junctura_analyze()
+    op_first = time.perf_counter() - t
+    # Again on the same mesh: the surface (prepared mesh, proxy, BVH) is kept.
     op_time, _ = best(lambda: bpy.ops.mesh.junctura_analyze(), args.repeat)
+    thresholds = iter([0.6, 0.5] * args.repeat)
+    extract_time, _ = best(
+        lambda: bpy.ops.mesh.junctura_extract(threshold_quantile=next(thresholds)),
+        args.repeat,
+    )
     read_t, arrays = best(
         lambda: io.read_mesh(ob, ctx.evaluated_depsgraph_get()), args.repeat
     )
@@ -96,7 +118,7 @@ def main():
     io_t = read_t + write_t
     print()
     print(
-        f"mesh: {len(v)} vertices, {len(q)} quads ({len(arrays.triangles)} triangles); "
+        f"mesh: {len(v)} vertices, {len(q)} faces ({len(arrays.triangles)} triangles); "
         f"built from numpy in {build:.1f} s; {len(outputs.loops)} junctions"
     )
     print(f"{'step':34s} {'ms':>9s}")
@@ -106,7 +128,9 @@ def main():
     for name, dt in part_times.items():
         print(f"{'write: ' + name:34s} {1000 * dt:9.1f}")
     print(f"{'write: all (operators.write_outputs)':34s} {1000 * write_t:9.1f}")
-    print(f"{'operator total (junctura_analyze)':34s} {1000 * op_time:9.1f}")
+    print(f"{'operator, first run':34s} {1000 * op_first:9.1f}")
+    print(f"{'operator again (surface kept)':34s} {1000 * op_time:9.1f}")
+    print(f"{'re-extract (junctura_extract)':34s} {1000 * extract_time:9.1f}")
     print(
         f"bpy I/O share: {100 * io_t / (io_t + analyse_t):.1f}% of read + analyse + write "
         f"({1000 * io_t:.1f} ms of {1000 * (io_t + analyse_t):.1f} ms); target < 15%"
