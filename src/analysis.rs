@@ -102,6 +102,19 @@ impl From<bool> for Denoise {
 }
 
 impl AnalyzeParams {
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// [`JuncturaError::InvalidParameter`] naming the first one out of range.
+    pub fn validate(&self) -> Result<()> {
+        self.sdf.validate()?;
+        self.extract.validate()?;
+        if self.k_neighbors == 0 {
+            return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
+        }
+        Ok(())
+    }
+
     /// The defaults of the Python API.
     pub fn new() -> Self {
         AnalyzeParams { k_neighbors: 20, ..Default::default() }
@@ -261,11 +274,7 @@ pub fn analysed_mesh(
 /// }
 /// ```
 pub fn analyze(mesh: &TriMesh, params: &AnalyzeParams, monitor: &dyn Monitor) -> Result<Analysis> {
-    params.sdf.validate()?;
-    params.extract.validate()?;
-    if params.k_neighbors == 0 {
-        return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
-    }
+    params.validate()?;
     let surface = Surface::new(mesh, params.extract.method, params.denoise, monitor)?;
     analyze_surface(&surface, surface.timings.clone(), params, monitor)
 }
@@ -283,11 +292,7 @@ pub fn analyze_surface(
     params: &AnalyzeParams,
     monitor: &dyn Monitor,
 ) -> Result<Analysis> {
-    params.sdf.validate()?;
-    params.extract.validate()?;
-    if params.k_neighbors == 0 {
-        return Err(JuncturaError::invalid("k_neighbors", 0, "an integer >= 1"));
-    }
+    params.validate()?;
     check_surface(surface, params.extract.method, params.denoise)?;
     let prepared = &surface.prepared;
     let mut a = analyze_prepared(surface, params, monitor)?;
@@ -448,17 +453,23 @@ pub fn extract(
     monitor: &dyn Monitor,
 ) -> Result<(Extraction, DenoiseInfo, Timings)> {
     params.validate()?;
+    check_fields(mesh.vertex_count(), shape_radius, descriptor)?;
+    let surface = Surface::new(mesh, params.method, denoise, monitor)?;
+    extract_on(&surface, surface.timings.clone(), shape_radius, descriptor, params)
+}
+
+/// The error for per-vertex fields that are not one value per vertex of `n`.
+fn check_fields(n: usize, shape_radius: &[f32], descriptor: &[f32]) -> Result<()> {
     for (name, x) in [("shape_radius", shape_radius), ("descriptor", descriptor)] {
-        if x.len() != mesh.vertex_count() {
+        if x.len() != n {
             return Err(JuncturaError::Shape {
                 name: name.into(),
                 got: format!("({},)", x.len()),
-                expected: format!("({},)", mesh.vertex_count()),
+                expected: format!("({n},)"),
             });
         }
     }
-    let surface = Surface::new(mesh, params.method, denoise, monitor)?;
-    extract_on(&surface, surface.timings.clone(), shape_radius, descriptor, params)
+    Ok(())
 }
 
 /// [`extract`] on a surface already made from the mesh ([`Surface::new`], or the cache of
@@ -477,15 +488,7 @@ pub fn extract_on(
     params.validate()?;
     check_surface(surface, params.method, surface.denoise_setting)?;
     let prepared = &surface.prepared;
-    for (name, x) in [("shape_radius", shape_radius), ("descriptor", descriptor)] {
-        if x.len() != prepared.input_vertex_count() {
-            return Err(JuncturaError::Shape {
-                name: name.into(),
-                got: format!("({},)", x.len()),
-                expected: format!("({},)", prepared.input_vertex_count()),
-            });
-        }
-    }
+    check_fields(prepared.input_vertex_count(), shape_radius, descriptor)?;
     let f: Vec<f32> = prepared.from_input(shape_radius).into_iter().map(|f| f / prepared.scale).collect();
     let d = prepared.from_input(descriptor);
     let info = surface.denoise;

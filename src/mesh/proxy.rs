@@ -64,21 +64,14 @@ pub struct PerVertex {
 }
 
 impl PerVertex {
-    /// The lists of `n` vertices from (vertex, item) pairs, each list in the pairs' order.
+    /// The lists of `n` vertices from (vertex, item) pairs, each list ascending
+    /// ([`super::grouped::grouped`]).
     fn from_pairs(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> PerVertex {
-        let mut start = vec![0u32; n + 1];
-        for (v, _) in pairs.clone() {
-            start[v as usize + 1] += 1;
-        }
-        for v in 0..n {
-            start[v + 1] += start[v];
-        }
-        let mut at = start.clone();
-        let mut items = vec![0u32; start[n] as usize];
-        for (v, x) in pairs {
-            items[at[v as usize] as usize] = x;
-            at[v as usize] += 1;
-        }
+        let (start, items) = super::grouped::grouped(n, |push| {
+            for (v, x) in pairs.clone() {
+                push(v, x);
+            }
+        });
         PerVertex { start, items }
     }
 
@@ -197,40 +190,14 @@ pub fn faces_of_vertices(mesh: &TriMesh) -> PerVertex {
     )
 }
 
-/// The point of triangle abc nearest to p (Ericson, Real-Time Collision Detection, 5.1.5).
+/// The point of triangle abc nearest to p (parry3d's point projection; `a` for a triangle
+/// whose projection is not finite).
 fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return a + ab * (d1 / (d1 - d3));
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return a + ac * (d2 / (d2 - d6));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    }
-    let denom = 1.0 / (va + vb + vc);
-    if !denom.is_finite() {
-        return a;
-    }
-    a + ab * (vb * denom) + ac * (vc * denom)
+    use parry3d::query::PointQuery;
+    let v = |q: Vec3| parry3d::math::Vector::new(q.x, q.y, q.z);
+    let q = parry3d::shape::Triangle::new(v(a), v(b), v(c)).project_local_point(v(p), true).point;
+    let q = Vec3::new(q.x, q.y, q.z);
+    if q.is_finite() { q } else { a }
 }
 
 #[cfg(test)]
