@@ -924,3 +924,18 @@ fn junctura(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(force_panic, m)?)?;
     Ok(())
 }
+
+// The Windows cross-build (`maturin build --zig --target x86_64-pc-windows-gnu`) drops
+// rustc's own export list and exports only what maturin's generated .def file lists, and
+// maturin (1.16 and earlier) writes the whole dotted module name there:
+// `PyInit_junctura._native`, which nothing defines, so the link failed. CPython looks up
+// `PyInit__native` in `_native.pyd`, the symbol pyo3 defines above. These two linker
+// directives, which lld-link reads from the object's `.drectve` section (as it does for a C
+// `__declspec(dllexport)`), export `PyInit__native` and resolve the .def's name to the same
+// function. MSVC builds (target_env = "msvc") don't need or get them.
+#[cfg(all(windows, target_env = "gnu"))]
+#[allow(unsafe_code)]
+#[used]
+#[unsafe(link_section = ".drectve")]
+static WINDOWS_GNU_EXPORTS: [u8; 77] =
+    *b" -export:PyInit__native -alternatename:PyInit_junctura._native=PyInit__native";
