@@ -15,6 +15,7 @@ pub mod denoise;
 mod fans;
 mod grouped;
 mod io;
+mod nearest_queue;
 mod orientation;
 pub mod parts;
 mod prepare;
@@ -24,7 +25,9 @@ mod topology;
 mod weld;
 
 pub use io::read_mesh;
+pub(crate) use nearest_queue::NearestQueue;
 pub use prepare::{Prepared, WELD_DISTANCE_REL};
+#[cfg(test)]
 pub(crate) use topology::NearestFirst;
 pub use topology::{EdgeInfo, VertexAdjacency};
 

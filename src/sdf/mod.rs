@@ -43,7 +43,7 @@ mod subset;
 pub use compute::{SdfContext, SdfResult, aggregate_lengths, morton_order};
 pub use params::{Aggregate, Sample, SdfParams};
 pub use sampling::{ConeSamples, hashed_angle, orthonormal_basis};
-pub use subset::{COARSEST, FINEST_EDGES, RELAX_PASSES, SPACING, VARIATION};
+pub use subset::{COARSEST, FINEST_EDGES, FINEST_SHARE, RELAX_PASSES, SPACING, VARIATION};
 
 use crate::error::Result;
 use crate::mesh::TriMesh;

@@ -7,8 +7,9 @@
 //! a cell is split into eight while h is more than [`SPACING`] times the smallest shape
 //! radius sampled in it and the cells around it, so a thin limb gets samples closer
 //! together than a thick body, or while those radii differ by more than [`VARIATION`] of
-//! the smallest (a crease, a junction's fillet: where the field changes fast). Below [`FINEST_EDGES`] mean edge lengths a cell casts from
-//! every vertex. The rest get their value along the surface: each vertex starts from the
+//! the smallest (a crease, a junction's fillet: where the field changes fast), down to
+//! [`FINEST_SHARE`] of the diagonal, so that a denser copy of a shape casts from about as
+//! many vertices. Below [`FINEST_EDGES`] mean edge lengths a cell casts from every vertex. The rest get their value along the surface: each vertex starts from the
 //! sample nearest to it along the edges (multi-source Dijkstra), then the values of the
 //! vertices between samples are relaxed towards their neighbours' mean with the samples
 //! held ([`RELAX_PASSES`] Jacobi passes), which removes the steps between neighbouring
@@ -26,6 +27,12 @@ pub const SPACING: f32 = 0.5;
 
 /// Cells narrower than this many mean edge lengths are not split: all their vertices cast.
 pub const FINEST_EDGES: f32 = 2.0;
+
+/// The narrowest cells: this share of the bounding-box diagonal (1/512, five levels under
+/// [`COARSEST`]), or [`FINEST_EDGES`] mean edges where those are wider. Without it the
+/// cells at a crease shrink with the edges, and a mesh four times as dense casts from four
+/// times as many vertices there.
+pub const FINEST_SHARE: f32 = COARSEST / 32.0;
 
 /// The coarsest cells: this share of the bounding-box diagonal.
 pub const COARSEST: f32 = 1.0 / 16.0;
@@ -50,6 +57,9 @@ pub(crate) struct Subset<'m> {
     lo: Vec3,
     coarsest: f32,
     finest: f32,
+    /// Cells narrower than this are not split ([`FINEST_SHARE`] of the diagonal, or
+    /// `finest` when that is wider).
+    narrowest: f32,
     /// The vertices of the cells still to split, and the level they are at.
     active: Vec<u32>,
     level: u32,
@@ -65,11 +75,13 @@ impl<'m> Subset<'m> {
         let (lo, _) = mesh.bbox();
         let coarsest = (COARSEST * mesh.bbox_diagonal()).max(f32::MIN_POSITIVE);
         let finest = FINEST_EDGES * mean_edge_length(mesh);
+        let narrowest = (FINEST_SHARE * mesh.bbox_diagonal()).max(finest);
         Subset {
             mesh,
             lo,
             coarsest,
             finest,
+            narrowest,
             active: (0..n as u32).collect(),
             level: 0,
             samples: Vec::new(),
@@ -152,7 +164,7 @@ impl<'m> Subset<'m> {
         }
         self.samples.extend_from_slice(new);
         let h = self.edge(self.level);
-        if h < self.finest || self.level >= MAX_LEVELS {
+        if h < self.narrowest || self.level >= MAX_LEVELS {
             self.active.clear();
             return false;
         }
@@ -207,23 +219,21 @@ pub(crate) fn mean_edge_length(mesh: &TriMesh) -> f32 {
 /// [`RELAX_PASSES`] Jacobi passes towards the neighbours' mean with the samples held.
 /// Vertices no valid sample reaches stay NaN (for [`super::compute`]'s filling).
 pub(crate) fn interpolate(mesh: &TriMesh, is_sample: &[bool], d: &mut [f32]) {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
     let n = mesh.vertex_count();
     let adj = mesh.adjacency();
     let lengths = mesh.edge_lengths();
     let held: Vec<bool> = (0..n).map(|v| is_sample[v] && !d[v].is_nan()).collect();
     let mut dist = vec![f32::INFINITY; n];
-    let mut heap = BinaryHeap::new();
+    let mut heap = crate::mesh::NearestQueue::new();
     for v in 0..n {
         if held[v] {
             dist[v] = 0.0;
-            heap.push(Reverse((OrdF32(0.0), v as u32)));
+            heap.push(0.0, v as u32);
         } else {
             d[v] = f32::NAN;
         }
     }
-    while let Some(Reverse((OrdF32(dv), v))) = heap.pop() {
+    while let Some((dv, v)) = heap.pop() {
         let v = v as usize;
         if dv > dist[v] {
             continue;
@@ -235,7 +245,7 @@ pub(crate) fn interpolate(mesh: &TriMesh, is_sample: &[bool], d: &mut [f32]) {
             if dj < dist[j] {
                 dist[j] = dj;
                 d[j] = d[v];
-                heap.push(Reverse((OrdF32(dj), j as u32)));
+                heap.push(dj, j as u32);
             }
         }
     }
@@ -253,21 +263,6 @@ pub(crate) fn interpolate(mesh: &TriMesh, is_sample: &[bool], d: &mut [f32]) {
             *out = if c == 0 { d[i] } else { s / c as f32 };
         });
         d.copy_from_slice(&next);
-    }
-}
-
-/// An f32 ordered by `total_cmp`, for the heap.
-#[derive(Clone, Copy, PartialEq)]
-struct OrdF32(f32);
-impl Eq for OrdF32 {}
-impl PartialOrd for OrdF32 {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for OrdF32 {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
     }
 }
 
