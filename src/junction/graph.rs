@@ -1,8 +1,9 @@
 //! Mesh-graph helpers shared by the extraction methods: vertex areas, bounded Dijkstra,
 //! connected parts of vertex subsets, k-means++, quantiles, a seeded generator.
 
-use crate::mesh::{NearestQueue, TriMesh};
+use crate::mesh::{NearestFirst, TriMesh};
 use glam::Vec3;
+use std::collections::BinaryHeap;
 
 /// Barycentric vertex areas (a third of every incident face's area).
 pub fn vertex_areas(mesh: &TriMesh) -> Vec<f32> {
@@ -33,16 +34,16 @@ pub fn dijkstra(
     if dist.len() != n {
         *dist = vec![f32::INFINITY; n];
     }
-    let mut heap = NearestQueue::new();
+    let mut heap = BinaryHeap::new();
     for &(s, d) in sources {
         if allowed.is_none_or(|a| a[s as usize]) && d < dist[s as usize] {
             dist[s as usize] = d;
-            heap.push(d, s);
+            heap.push(NearestFirst(d, s));
         }
     }
     let mut out = Vec::new();
     let (adj, lengths) = (mesh.adjacency(), mesh.edge_lengths());
-    while let Some((d, v)) = heap.pop() {
+    while let Some(NearestFirst(d, v)) = heap.pop() {
         if d > dist[v as usize] {
             continue;
         }
@@ -55,7 +56,7 @@ pub fn dijkstra(
             let nd = d + len;
             if nd <= max_dist && nd < dist[w as usize] {
                 dist[w as usize] = nd;
-                heap.push(nd, w);
+                heap.push(NearestFirst(nd, w));
             }
         }
     }
@@ -196,8 +197,6 @@ pub fn kmeans_pp(points: &[Vec3], k: usize, rng: &mut Rng) -> Vec<u32> {
 #[allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 mod tests {
     use super::*;
-    use crate::mesh::NearestFirst;
-    use std::collections::BinaryHeap;
 
     /// [`dijkstra`] as first written, each edge's length computed from the positions where
     /// it is relaxed: the oracle of the one reading [`TriMesh::edge_lengths`].

@@ -18,8 +18,9 @@
 //! from [`CreaseParams::sources`] vertices spread along the seam; the cheapest one is kept.
 
 use super::{Polyline, Site};
-use crate::mesh::{NearestQueue, TriMesh};
+use crate::mesh::{NearestFirst, TriMesh};
 use glam::Vec3;
+use std::collections::BinaryHeap;
 use std::f32::consts::{PI, TAU};
 
 /// The band and the edge cost of [`crease_loop`].
@@ -161,10 +162,10 @@ pub fn crease_loop(
         dist.fill(f32::INFINITY);
         prev.fill(u32::MAX);
         let target = s as usize + m;
-        let mut heap = NearestQueue::new();
+        let mut heap = BinaryHeap::new();
         dist[s as usize] = 0.0;
-        heap.push(0.0, s);
-        while let Some((d, x)) = heap.pop() {
+        heap.push(NearestFirst(0.0, s));
+        while let Some(NearestFirst(d, x)) = heap.pop() {
             let x = x as usize;
             if d > dist[x] {
                 continue;
@@ -183,7 +184,7 @@ pub fn crease_loop(
                 if nd < dist[y] {
                     dist[y] = nd;
                     prev[y] = x as u32;
-                    heap.push(nd, y as u32);
+                    heap.push(NearestFirst(nd, y as u32));
                 }
             }
         }

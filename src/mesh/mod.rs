@@ -27,7 +27,6 @@ mod weld;
 pub use io::read_mesh;
 pub(crate) use nearest_queue::NearestQueue;
 pub use prepare::{Prepared, WELD_DISTANCE_REL};
-#[cfg(test)]
 pub(crate) use topology::NearestFirst;
 pub use topology::{EdgeInfo, VertexAdjacency};
 

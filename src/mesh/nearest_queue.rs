@@ -1,6 +1,10 @@
-//! The queue of the edge-path searches (Dijkstra over the mesh graph): (distance, vertex)
-//! entries popped nearest first, ties to the lower vertex, the order of a `BinaryHeap` of
-//! [`NearestFirst`](super::NearestFirst), on a radix heap (the `radix-heap` crate).
+//! The queue of the shape radius's interpolation (`sdf::subset::interpolate`, a Dijkstra
+//! from every sample over the whole mesh): (distance, vertex) entries popped nearest first,
+//! ties to the lower vertex, the order of a `BinaryHeap` of
+//! [`NearestFirst`](super::NearestFirst), on a radix heap (the `radix-heap` crate). On the
+//! 4M-vertex shape it takes that search from 2.85 to 2.12 s; the bounded searches of the
+//! extraction (a few thousand vertices each) keep the binary heap, which allocates less per
+//! search (the teddy's extraction was 8 % slower on this queue).
 //!
 //! A radix heap is a monotone queue: nothing nearer than the last entry popped may be
 //! pushed. A search over non-negative edge lengths pushes nothing nearer, but it may push

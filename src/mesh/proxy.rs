@@ -104,17 +104,17 @@ pub fn proxy(mesh: &TriMesh, max_vertices: usize) -> Result<Option<Proxy>> {
     if n <= max_vertices || mesh.face_count() == 0 {
         return Ok(None);
     }
-    let indices: Vec<u32> = mesh.triangles().iter().flatten().copied().collect();
+    // The mesh's own arrays, not copies (the proxy is made beside the BVH build, whose
+    // memory peaks at the same time).
+    let indices: &[u32] = mesh.triangles().as_flattened();
+    // Three f32 per vertex: the adapter cannot refuse them.
+    let Ok(positions) = meshopt::VertexDataAdapter::new(meshopt::typed_to_bytes(mesh.vertices()), 12, 0) else {
+        return Ok(None);
+    };
     // A closed surface has about twice as many faces as vertices.
     let target = 3 * 2 * max_vertices;
-    let simplified = meshopt::simplify_decoder(
-        &indices,
-        mesh.vertices(),
-        target,
-        PROXY_MAX_ERROR,
-        meshopt::SimplifyOptions::Regularize,
-        None,
-    );
+    let simplified =
+        meshopt::simplify(indices, &positions, target, PROXY_MAX_ERROR, meshopt::SimplifyOptions::Regularize, None);
     let mut index = vec![u32::MAX; n];
     for &i in &simplified {
         index[i as usize] = 0;

@@ -139,22 +139,18 @@ pub(crate) fn edge_info(triangles: &[[u32; 3]], degenerate: &[bool]) -> EdgeInfo
 }
 
 /// A `BinaryHeap` entry (distance, vertex) popped nearest first, ties to the lower index:
-/// the order of [`super::NearestQueue`], the oracle of its tests and of the searches'.
-#[cfg(test)]
+/// the queue of the edge-path searches (`junction::dijkstra`, `loops::crease_loop`).
 #[derive(Debug, PartialEq)]
 pub(crate) struct NearestFirst(pub(crate) f32, pub(crate) u32);
 
-#[cfg(test)]
 impl Eq for NearestFirst {}
 
-#[cfg(test)]
 impl Ord for NearestFirst {
     fn cmp(&self, o: &Self) -> std::cmp::Ordering {
         o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
     }
 }
 
-#[cfg(test)]
 impl PartialOrd for NearestFirst {
     fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
         Some(self.cmp(o))
