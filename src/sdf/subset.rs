@@ -66,6 +66,9 @@ pub(crate) struct Subset<'m> {
     /// Samples so far, and whether each vertex is one.
     samples: Vec<u32>,
     is_sample: Vec<bool>,
+    /// The current level's cells, grouped by [`Subset::next_samples`] and split by
+    /// [`Subset::refine`] (the same active vertices at the same level: grouped once).
+    cells: Vec<(CellKey, Vec<u32>)>,
 }
 
 impl<'m> Subset<'m> {
@@ -86,6 +89,7 @@ impl<'m> Subset<'m> {
             level: 0,
             samples: Vec::new(),
             is_sample: vec![false; n],
+            cells: Vec::new(),
         }
     }
 
@@ -122,10 +126,11 @@ impl<'m> Subset<'m> {
     /// cell's centre (ties: the smaller position, so the choice does not follow the
     /// numbering); in a cell at the finest edge, every vertex. Returns them (not yet in
     /// [`Subset::samples`]: [`Subset::refine`] adds them).
-    pub(crate) fn next_samples(&self) -> Vec<u32> {
+    pub(crate) fn next_samples(&mut self) -> Vec<u32> {
         let h = self.edge(self.level);
         let all = h < self.finest || self.level >= MAX_LEVELS;
-        let cells = self.cells();
+        self.cells = self.cells();
+        let cells = &self.cells;
         let mut out: Vec<u32> = cells
             .par_iter()
             .flat_map_iter(|((_, q), members)| {
@@ -166,9 +171,10 @@ impl<'m> Subset<'m> {
         let h = self.edge(self.level);
         if h < self.narrowest || self.level >= MAX_LEVELS {
             self.active.clear();
+            self.cells.clear();
             return false;
         }
-        let cells = self.cells();
+        let cells = if self.cells.is_empty() { self.cells() } else { std::mem::take(&mut self.cells) };
         // The smallest and largest radius sampled in each cell (NaN: none valid).
         let radius_of: HashMap<CellKey, (f32, f32)> = cells
             .iter()
@@ -359,7 +365,7 @@ mod tests {
         }
         let t2: Vec<[u32; 3]> = t.iter().map(|f| f.map(|i| perm[i as usize])).collect();
         let points = |mesh: &TriMesh| {
-            let s = Subset::new(mesh);
+            let mut s = Subset::new(mesh);
             let mut p: Vec<[u32; 3]> =
                 s.next_samples().iter().map(|&i| mesh.vertices()[i as usize].map(f32::to_bits)).collect();
             p.sort_unstable();
