@@ -90,8 +90,10 @@ fn blend(cur: &mut Mix, other: &Mix, s: f32) {
 /// The skin of `mesh` (the surface the parts were cut from). `bands` gives every junction's
 /// vertices and weights on this surface.
 pub fn skin_weights(mesh: &TriMesh, parts: &PartGraph, sk: &Skeleton, bands: &[(Vec<u32>, Vec<f32>)]) -> Skin {
+    use rayon::prelude::*;
     let n = mesh.vertex_count();
-    let mut mix: Vec<Mix> = (0..n).map(|v| bone_at(sk, parts.part_per_vertex[v], mesh.position(v))).collect();
+    let mut mix: Vec<Mix> =
+        (0..n).into_par_iter().map(|v| bone_at(sk, parts.part_per_vertex[v], mesh.position(v))).collect();
     // The junctions of the hierarchy: those whose limb part is entered through them.
     let in_tree = |k: usize| sk.joint_of_junction.get(k).is_some_and(|&j| j >= 0);
     for (k, (verts, ws)) in bands.iter().enumerate() {
@@ -128,25 +130,26 @@ pub fn skin_weights(mesh: &TriMesh, parts: &PartGraph, sk: &Skeleton, bands: &[(
             mix[v as usize] = top.map_or_else(Vec::new, |(b, _)| vec![(b, 1.0)]);
         }
     }
-    let mut skin = Skin { bones: Vec::with_capacity(n), weights: Vec::with_capacity(n) };
-    for mut m in mix {
-        m.retain(|e| e.1 > 0.0 && e.0 >= 0);
-        m.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        m.truncate(MAX_INFLUENCES);
-        let total: f32 = m.iter().map(|e| e.1).sum();
-        let mut bones = [-1i32; MAX_INFLUENCES];
-        let mut weights = [0.0f32; MAX_INFLUENCES];
-        if total > 0.0 {
-            for (k, e) in m.iter().enumerate() {
-                bones[k] = e.0;
-                weights[k] = e.1 / total;
+    let (bones, weights) = mix
+        .into_par_iter()
+        .map(|mut m| {
+            m.retain(|e| e.1 > 0.0 && e.0 >= 0);
+            m.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+            m.truncate(MAX_INFLUENCES);
+            let total: f32 = m.iter().map(|e| e.1).sum();
+            let mut bones = [-1i32; MAX_INFLUENCES];
+            let mut weights = [0.0f32; MAX_INFLUENCES];
+            if total > 0.0 {
+                for (k, e) in m.iter().enumerate() {
+                    bones[k] = e.0;
+                    weights[k] = e.1 / total;
+                }
+            } else if !sk.bones.is_empty() {
+                bones[0] = 0;
+                weights[0] = 1.0;
             }
-        } else if !sk.bones.is_empty() {
-            bones[0] = 0;
-            weights[0] = 1.0;
-        }
-        skin.bones.push(bones);
-        skin.weights.push(weights);
-    }
-    skin
+            (bones, weights)
+        })
+        .unzip();
+    Skin { bones, weights }
 }
