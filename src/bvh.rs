@@ -9,7 +9,7 @@ use crate::mesh::TriMesh;
 use glam::{UVec2, Vec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::builder::build_cwbvh_from_tris;
+use obvhs::cwbvh::builder::{build_cwbvh, build_cwbvh_from_tris};
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::rt_triangle::RtTriangle;
@@ -117,6 +117,15 @@ pub struct Hit {
 /// [`crate::sdf::Sample::Auto`]); the closest exits are the same whatever the tree.
 pub const FAST_BUILD_TRIANGLES: usize = 100_000;
 
+/// A face's bounding box, what obvhs's builder reads of it without spatial splits.
+struct FaceBox(obvhs::aabb::Aabb);
+
+impl obvhs::Boundable for FaceBox {
+    fn aabb(&self) -> obvhs::aabb::Aabb {
+        self.0
+    }
+}
+
 impl MeshBvh {
     /// Builds the BVH on the current rayon pool: obvhs's "medium" preset, or its "very
     /// fast" one above [`FAST_BUILD_TRIANGLES`] triangles.
@@ -138,11 +147,19 @@ impl MeshBvh {
             let p = |i: u32| Vec3A::from(v[i as usize]);
             Triangle { v0: p(t[0]), v1: p(t[1]), v2: p(t[2]) }
         };
-        let input: Vec<Triangle> = faces.iter().map(|&f| tri_of(f)).collect();
         let mut build_time = Duration::ZERO;
-        let bvh = build_cwbvh_from_tris(&input, params, &mut build_time);
+        let bvh = if params.pre_split {
+            let input: Vec<Triangle> = faces.iter().map(|&f| tri_of(f)).collect();
+            build_cwbvh_from_tris(&input, params, &mut build_time)
+        } else {
+            // Without spatial splits obvhs reads only the triangles' boxes: the same tree
+            // from 32 bytes per face instead of 48, dropped before the tree's own triangles
+            // are made (on the 1M shape the build was most of the analysis's peak memory).
+            let boxes: Vec<FaceBox> = faces.iter().map(|&f| FaceBox(tri_of(f).aabb())).collect();
+            build_cwbvh(&boxes, params, &mut build_time)
+        };
         let face_of: Vec<u32> = bvh.primitive_indices.iter().map(|&slot| faces[slot as usize]).collect();
-        let tris = bvh.primitive_indices.iter().map(|&slot| RtTriangle::from(&input[slot as usize])).collect();
+        let tris = face_of.iter().map(|&f| RtTriangle::from(&tri_of(f))).collect();
         // Each closed component is a group of its own, the open ones one group together: a
         // closed piece inside another (an eye in a head, a tooth, a limb modelled apart and
         // sunk into the body) is not the surface the other's rays leave through, while open
@@ -316,6 +333,36 @@ mod tests {
             hits += usize::from(portable.is_some());
         }
         assert!(nonzero > 3000 && hits > 500, "the rays should meet the mesh: {nonzero} node hits, {hits} exits");
+    }
+
+    /// Without spatial splits the tree built from the faces' boxes is the tree obvhs builds
+    /// from the triangles, node for node (the `very_fast` preset; a mesh with a degenerate
+    /// face, which neither holds).
+    #[test]
+    fn boxes_build_the_triangles_tree() {
+        let (v, mut t) = crate::shapes::body_with_limb(1.0, 0.3, 2.5, 60, 24);
+        t.push([t[0][0], t[0][0], t[0][1]]);
+        let mesh = TriMesh::new(v, t).unwrap();
+        let params = BvhBuildParams::very_fast_build();
+        assert!(!params.pre_split);
+        let ours = MeshBvh::with_params(&mesh, params);
+        let faces: Vec<u32> = (0..mesh.face_count() as u32).filter(|&f| !mesh.is_degenerate(f as usize)).collect();
+        assert!(faces.len() < mesh.face_count());
+        let tris: Vec<Triangle> = faces
+            .iter()
+            .map(|&f| {
+                let p = |i: u32| Vec3A::from(mesh.vertices()[i as usize]);
+                let c = mesh.triangles()[f as usize];
+                Triangle { v0: p(c[0]), v1: p(c[1]), v2: p(c[2]) }
+            })
+            .collect();
+        let mut took = Duration::ZERO;
+        let theirs = build_cwbvh_from_tris(&tris, params, &mut took);
+        assert!(ours.bvh.nodes.len() > 10);
+        assert_eq!(ours.bvh, theirs);
+        let expected: Vec<RtTriangle> =
+            theirs.primitive_indices.iter().map(|&k| RtTriangle::from(&tris[k as usize])).collect();
+        assert!(ours.tris == expected);
     }
 
     /// The two build presets give different trees and the same closest exits: every ray of
