@@ -261,14 +261,18 @@ impl TriMesh {
     /// [`unit_scale`] gives): exact, so the copy has the same faces, normals, topology and
     /// diagnostics, without building them again.
     pub fn scaled(&self, factor: f32) -> TriMesh {
-        let mut m = self.clone();
-        for p in &mut m.vertices {
+        self.clone().into_scaled(factor)
+    }
+
+    /// [`TriMesh::scaled`] in place, for a mesh no longer needed at its own scale.
+    pub fn into_scaled(mut self, factor: f32) -> TriMesh {
+        for p in &mut self.vertices {
             *p = (Vec3::from(*p) * factor).to_array();
         }
-        m.bbox_min *= factor;
-        m.bbox_max *= factor;
-        m.edge_lengths = std::sync::OnceLock::new();
-        m
+        self.bbox_min *= factor;
+        self.bbox_max *= factor;
+        self.edge_lengths = std::sync::OnceLock::new();
+        self
     }
 
     /// The input vertex that vertex `i` stands for: `i` itself, or for a welded mesh

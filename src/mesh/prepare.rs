@@ -60,7 +60,12 @@ impl<'a> Prepared<'a> {
             None => (Cow::Borrowed(input), None, 0),
             Some((mesh, map, welded)) => (Cow::Owned(mesh), Some(map), welded),
         };
-        let mesh = if scale_to_unit == 1.0 { mesh } else { Cow::Owned(mesh.scaled(scale_to_unit)) };
+        let mesh = match mesh {
+            _ if scale_to_unit == 1.0 => mesh,
+            Cow::Borrowed(m) => Cow::Owned(m.scaled(scale_to_unit)),
+            // A repaired copy is scaled where it is, not copied again.
+            Cow::Owned(m) => Cow::Owned(m.into_scaled(scale_to_unit)),
+        };
         Prepared { mesh, vertex_of_input, scale: 1.0 / scale_to_unit, welded_vertices }
     }
 
