@@ -4,17 +4,17 @@
 //! [`NearestFirst`](super::NearestFirst), on a radix heap (the `radix-heap` crate). On the
 //! 4M-vertex shape it takes that search from 2.85 to 2.12 s; the bounded searches of the
 //! extraction (a few thousand vertices each) keep the binary heap, which allocates less per
-//! search (the teddy's extraction was 8 % slower on this queue).
+//! search (the teddy's re-extraction was 5-14 % slower on this queue).
 //!
 //! A radix heap is a monotone queue: nothing nearer than the last entry popped may be
 //! pushed. A search over non-negative edge lengths pushes nothing nearer, but it may push
 //! an entry at the same distance and a lower vertex (a length that rounding lost); those
 //! wait in a small binary heap that is emptied first, as the binary heap would pop them
-//! next. Pushing is constant
-//! time and popping costs the number of leading bits an entry shares with the last popped
-//! one, in a few buckets of contiguous entries instead of a binary heap's cache misses
-//! over the whole wavefront. Each entry's key is its distance mapped to an order-preserving
-//! integer, then its vertex, so equal distances pop by vertex as in the binary heap.
+//! next. Pushing is constant time; popping moves an entry through at most as many buckets
+//! as the bits in which its key differs from the last popped one, and the buckets are
+//! contiguous, where a binary heap misses the cache over the whole wavefront. Each entry's
+//! key is its distance mapped to an order-preserving integer, then its vertex, so equal
+//! distances pop by vertex as in the binary heap.
 
 use radix_heap::RadixHeapMap;
 use std::cmp::Reverse;

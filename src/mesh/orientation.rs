@@ -10,20 +10,6 @@ use std::collections::VecDeque;
 /// patch keeping the orientation most of its faces have; a non-orientable patch keeps the
 /// first orientation each face gets. Returns how many faces were turned.
 pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool]) -> usize {
-    // Directed edges (max, face, forward) of the non-degenerate faces grouped by their
-    // lower vertex, in the order of sorting (min, max, face, forward).
-    let n = super::topology::vertex_bound(triangles);
-    let (start, upper) = super::grouped::grouped(n, |push| {
-        for (f, t) in triangles.iter().enumerate() {
-            if degenerate[f] {
-                continue;
-            }
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                push(a.min(b), (a.max(b), f as u32, a < b));
-            }
-        }
-    });
     // The other face of every face's edges shared by exactly two faces, and whether the two
     // go the same way along it (then one of them must turn): at most one per edge, so three
     // per face, in a flat array (with their count) rather than a list per face.
@@ -33,23 +19,19 @@ pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool
         slots[*count as usize] = (g, same);
         *count += 1;
     };
-    for v in 0..n {
-        let edges = &upper[start[v] as usize..start[v + 1] as usize];
-        let mut i = 0;
-        while i < edges.len() {
-            let mut j = i + 1;
-            while j < edges.len() && edges[j].0 == edges[i].0 {
-                j += 1;
-            }
-            if j - i == 2 {
-                let (x, y) = (edges[i], edges[i + 1]);
+    super::topology::edge_runs(
+        triangles,
+        degenerate,
+        |upper, face, forward| (upper, face, forward),
+        |e| e.0,
+        |_, run| {
+            if let [x, y] = run {
                 let same = x.2 == y.2;
                 link(x.1, y.1, same);
                 link(y.1, x.1, same);
             }
-            i = j;
-        }
-    }
+        },
+    );
     let mut flip = vec![false; triangles.len()];
     let mut seen = vec![false; triangles.len()];
     let mut queue = VecDeque::new();

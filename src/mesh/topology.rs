@@ -160,27 +160,42 @@ impl PartialOrd for NearestFirst {
 /// Every undirected edge of the non-degenerate faces once, by ascending (lower, upper)
 /// vertex: `visit(lower, faces)` with the number of faces on it.
 fn for_each_edge(triangles: &[[u32; 3]], degenerate: &[bool], mut visit: impl FnMut(u32, usize)) {
+    edge_runs(triangles, degenerate, |upper, _, _| upper, |&upper| upper, |lower, run| visit(lower, run.len()));
+}
+
+/// Every undirected edge of the non-degenerate faces once, by ascending (lower, upper)
+/// vertex: `visit(lower, run)` with one item per face on it, `item(upper, face, forward)`
+/// (`forward`: the face runs from the lower vertex to the upper), ascending. `upper_of`
+/// gives an item's upper vertex back. The directed edges are grouped by their lower vertex
+/// ([`grouped`]): the order of sorting (lower, item) pairs, in linear time.
+pub(crate) fn edge_runs<T: Ord + Copy + Default + Send>(
+    triangles: &[[u32; 3]],
+    degenerate: &[bool],
+    item: impl Fn(u32, u32, bool) -> T,
+    upper_of: impl Fn(&T) -> u32,
+    mut visit: impl FnMut(u32, &[T]),
+) {
     let n = vertex_bound(triangles);
-    let (start, upper) = grouped(n, |push| {
+    let (start, items) = grouped(n, |push| {
         for (f, t) in triangles.iter().enumerate() {
             if degenerate[f] {
                 continue;
             }
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
-                push(a.min(b), a.max(b));
+                push(a.min(b), item(a.max(b), f as u32, a < b));
             }
         }
     });
     for v in 0..n {
-        let e = &upper[start[v] as usize..start[v + 1] as usize];
+        let e = &items[start[v] as usize..start[v + 1] as usize];
         let mut i = 0;
         while i < e.len() {
             let mut j = i + 1;
-            while j < e.len() && e[j] == e[i] {
+            while j < e.len() && upper_of(&e[j]) == upper_of(&e[i]) {
                 j += 1;
             }
-            visit(v as u32, j - i);
+            visit(v as u32, &e[i..j]);
             i = j;
         }
     }

@@ -9,8 +9,9 @@
 //! together than a thick body, or while those radii differ by more than [`VARIATION`] of
 //! the smallest (a crease, a junction's fillet: where the field changes fast), down to
 //! [`FINEST_SHARE`] of the diagonal, so that a denser copy of a shape casts from about as
-//! many vertices. Below [`FINEST_EDGES`] mean edge lengths a cell casts from every vertex. The rest get their value along the surface: each vertex starts from the
-//! sample nearest to it along the edges (multi-source Dijkstra), then the values of the
+//! many vertices. Below [`FINEST_EDGES`] mean edge lengths a cell casts from every vertex.
+//! The rest get their value along the surface: each vertex starts from the sample nearest
+//! to it along the edges (multi-source Dijkstra), then the values of the
 //! vertices between samples are relaxed towards their neighbours' mean with the samples
 //! held ([`RELAX_PASSES`] Jacobi passes), which removes the steps between neighbouring
 //! samples' regions without crossing a gap between two parts of the surface.
