@@ -392,16 +392,18 @@ fn analyze_prepared(surface: &Surface, params: &AnalyzeParams, monitor: &dyn Mon
     let t0 = Instant::now();
     // The extraction is told how much noise was smoothed off (none for a clean mesh).
     let extract = ExtractParams { removed_noise: denoise.removed, ..params.extract };
+    let kept = Some(&surface.candidates);
     let extraction = match (refined, proxied) {
         (None, None) => {
-            extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &extract, smoothed_log.as_deref())?
+            extract_junctions_with(mesh, &sdf.radius_per_vertex, &descriptor, &extract, smoothed_log.as_deref(), kept)?
         }
         (Some(r), _) => {
-            let e = extract_junctions_with(work, &f_work, &r.lift(&descriptor), &extract, smoothed_log.as_deref())?;
+            let e =
+                extract_junctions_with(work, &f_work, &r.lift(&descriptor), &extract, smoothed_log.as_deref(), kept)?;
             e.to_base(r, mesh)
         }
         (None, Some(p)) => {
-            let e = extract_junctions_with(work, &f_work, &descriptor_work, &extract, smoothed_log.as_deref())?;
+            let e = extract_junctions_with(work, &f_work, &descriptor_work, &extract, smoothed_log.as_deref(), kept)?;
             e.from_proxy(p, mesh)
         }
     };
@@ -500,14 +502,13 @@ pub fn extract_on(
     }
     let t0 = Instant::now();
     let (mesh, refined) = (surface.mesh(), &surface.refined);
+    // The candidate cuts of these fields come from the surface's cache when it has them.
+    let extract =
+        |m: &TriMesh, f: &[f32], d: &[f32]| extract_junctions_with(m, f, d, &params, None, Some(&surface.candidates));
     let e = match (refined, proxied) {
-        (None, None) => crate::junction::extract_junctions(mesh, &f, &d, &params)?,
-        (Some(r), _) => {
-            crate::junction::extract_junctions(&r.mesh, &r.lift(&f), &r.lift(&d), &params)?.to_base(r, mesh)
-        }
-        (None, Some(p)) => {
-            crate::junction::extract_junctions(&p.mesh, &p.restrict(&f), &p.restrict(&d), &params)?.from_proxy(p, mesh)
-        }
+        (None, None) => extract(mesh, &f, &d)?,
+        (Some(r), _) => extract(&r.mesh, &r.lift(&f), &r.lift(&d))?.to_base(r, mesh),
+        (None, Some(p)) => extract(&p.mesh, &p.restrict(&f), &p.restrict(&d))?.from_proxy(p, mesh),
     };
     timings.push(("junctions", t0.elapsed().as_secs_f64()));
     // The descriptor came in the input's unit: so do the paper method's scores.

@@ -15,7 +15,7 @@
 use crate::analysis::{Denoise, DenoiseInfo, Timings, analysed_mesh};
 use crate::bvh::MeshBvh;
 use crate::error::Result;
-use crate::junction::Method;
+use crate::junction::{CandidateCache, Method};
 use crate::mesh::proxy::{Proxy, dense_proxy};
 use crate::mesh::refine::{MIN_VERTICES, Refined, refine};
 use crate::mesh::{Prepared, TriMesh};
@@ -46,6 +46,9 @@ pub struct Surface {
     pub timings: Timings,
     /// The BVH of [`Surface::mesh`], built on first use ([`Surface::bvh`]).
     bvh: OnceLock<MeshBvh>,
+    /// The candidate cuts of the last extraction on [`Surface::walked`] (junctura's method),
+    /// for the next from the same fields ([`CandidateCache`]).
+    pub candidates: CandidateCache,
 }
 
 impl std::fmt::Debug for Surface {
@@ -97,6 +100,7 @@ impl Surface {
             denoise_setting: denoise,
             timings,
             bvh: OnceLock::new(),
+            candidates: CandidateCache::default(),
         })
     }
 

@@ -39,6 +39,7 @@
 //!    joint stays on the section's axis ([`joint_of`]).
 
 use super::graph::{dijkstra, quantile};
+use super::kept_candidates::{CandidateCache, Candidates};
 use super::skeleton::{self, SkeletonParams};
 use super::{Cut, ExtractParams, Found};
 use crate::descriptor::{KnnGraph, junction_descriptor_with};
@@ -46,6 +47,7 @@ use crate::error::Result;
 use crate::loops::{SectionTree, symmetric_eigen};
 use crate::mesh::TriMesh;
 use glam::{DMat3, DVec3, Vec3};
+use std::sync::Arc;
 
 /// Averaging passes of log f on the mesh graph before the variation is measured.
 pub const SMOOTH_PASSES: usize = 30;
@@ -255,10 +257,9 @@ fn limb_cut(tree: &SectionTree, frame: &LimbFrame) -> Option<(crate::loops::Poly
 /// The cut at a seed: the ring where the perimeter drops most from body to limb.
 fn cut_at(tree: &SectionTree, medial: Vec3, axis: Vec3, limb: f32) -> Option<crate::loops::Polyline> {
     let reach = SCAN_REACH * limb;
-    let scanner = tree.scanner(medial, axis, SCAN_RADIUS * limb, reach * 1.01).ok()?;
     let offsets: Vec<f32> =
         (0..SCAN_STEPS).map(|i| -reach + 2.0 * reach * i as f32 / (SCAN_STEPS - 1) as f32).collect();
-    let samples = scanner.scan(&offsets);
+    let samples = tree.scan(medial, axis, SCAN_RADIUS * limb, reach * 1.01, &offsets).ok()?;
     // A section that is no ring (wider than the scanner) counts as body: a perimeter larger
     // than any ring's.
     let body = std::f32::consts::TAU * SCAN_RADIUS * limb * 1.5;
@@ -827,36 +828,53 @@ impl Kept {
     }
 }
 
-/// See the module docs.
+/// See the module docs. With `cache`, the candidates come from it when it holds those of
+/// these fields ([`CandidateCache`]), and are kept in it otherwise.
 pub(crate) fn extract(
     mesh: &TriMesh,
     shape_radius: &[f32],
     smoothed_log: Option<&[f32]>,
     descriptor: &[f32],
     params: &ExtractParams,
+    cache: Option<&CandidateCache>,
 ) -> Found {
-    let floor = params.threshold_quantile.max(CANDIDATE_QUANTILE);
-    let (candidates, sections, h) = candidates_and_sections(mesh, shape_radius, smoothed_log, descriptor, floor);
+    let floor_quantile = params.threshold_quantile.max(CANDIDATE_QUANTILE);
+    let size = (mesh.vertex_count(), mesh.face_count());
+    let (made, sections) = match cache.and_then(|c| c.get(size, shape_radius, descriptor, floor_quantile)) {
+        Some(kept) => (kept, SectionTree::new(mesh)),
+        None => {
+            let ((cuts, sections, h), parts) = rayon::join(
+                || candidates_and_sections(mesh, shape_radius, smoothed_log, descriptor, floor_quantile),
+                || crate::mesh::parts::Parts::new(mesh),
+            );
+            let made = Arc::new(Candidates::new(size, shape_radius, descriptor, floor_quantile, cuts, h, parts));
+            if let Some(c) = cache {
+                c.put(Arc::clone(&made));
+            }
+            (made, sections)
+        }
+    };
+    let floor = quantile(descriptor, floor_quantile);
     let diagonal = mesh.bbox_diagonal();
-    let mut scored: Vec<(f32, CandidateCut)> =
-        candidates.into_iter().map(|c| (cut_score(&c, diagonal, params.removed_noise, params.cut_model), c)).collect();
+    let mut scored: Vec<(f32, &CandidateCut)> =
+        made.above(floor).map(|c| (cut_score(c, diagonal, params.removed_noise, params.cut_model), c)).collect();
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
     let total = scored.len();
-    let mut cuts: Vec<(f32, CandidateCut)> = Vec::new();
+    let mut cuts: Vec<(f32, &CandidateCut)> = Vec::new();
     // Centre and radius of each kept cut.
     let mut kept: Vec<Kept> = Vec::new();
     let mut duplicates = 0usize;
-    let parts = crate::mesh::parts::Parts::new(mesh);
+    let (parts, h) = (&made.parts, &made.curvature);
     let searched: Vec<bool> = parts.kind.iter().map(|k| k.has_junctions()).collect();
     let (mut no_evidence, mut skipped_parts) = (0usize, 0usize);
     for (score, c) in scored {
         // A forced count takes the best candidates wherever they are.
         if params.junction_count.is_none() {
-            if !on_parts(mesh, &searched, &c) {
+            if !on_parts(mesh, &searched, c) {
                 skipped_parts += 1;
                 continue;
             }
-            if !has_evidence(&c) {
+            if !has_evidence(c) {
                 no_evidence += 1;
                 continue;
             }
@@ -889,8 +907,8 @@ pub(crate) fn extract(
     let cuts: Vec<Cut> = cuts
         .into_par_iter()
         .map(|(score, c)| {
-            let joint = Some(joint_of(&sections, &c));
-            let ring = handle_loop(mesh, &h, &c);
+            let joint = Some(joint_of(&sections, c));
+            let ring = handle_loop(mesh, h, c);
             Cut { ring, region: Vec::new(), toward_thin: c.toward_thin, score, joint }
         })
         .collect();

@@ -23,12 +23,14 @@ mod cut_classifier;
 mod cut_model;
 mod graph;
 pub mod improved;
+mod kept_candidates;
 pub mod paper;
 mod skeleton;
 mod weights;
 
 pub use cut_classifier::CutModel;
 pub use graph::{Rng, connected_parts, dijkstra, kmeans_pp, quantile, vertex_areas};
+pub use kept_candidates::CandidateCache;
 pub use weights::junction_weights;
 
 use crate::error::{JuncturaError, Result};
@@ -73,7 +75,7 @@ impl Method {
 pub struct ExtractParams {
     /// Candidate vertices have a descriptor above this quantile of all descriptor values.
     /// Default 0.5 (the paper's median), range [0, 1). The junctura method seeds at the
-    /// peaks above `max(threshold_quantile, 0.95)`.
+    /// peaks above `max(threshold_quantile, 0.7)`.
     pub threshold_quantile: f32,
     /// Force exactly this many junctions (K-means++ with K, as in the paper), or choose
     /// automatically with `None` (the default).
@@ -338,23 +340,26 @@ pub fn extract_junctions(
     descriptor: &[f32],
     params: &ExtractParams,
 ) -> Result<Extraction> {
-    extract_junctions_with(mesh, shape_radius, descriptor, params, None)
+    extract_junctions_with(mesh, shape_radius, descriptor, params, None, None)
 }
 
 /// [`extract_junctions`], given [`improved::smoothed_log_radius`] of `shape_radius` when the
-/// caller has computed it (for junctura's descriptor), so that it is not computed twice.
+/// caller has computed it (for junctura's descriptor), so that it is not computed twice, and
+/// for junctura's method a [`CandidateCache`] of `mesh` to take its candidate cuts from or
+/// keep them in (the same junctions either way).
 pub(crate) fn extract_junctions_with(
     mesh: &TriMesh,
     shape_radius: &[f32],
     descriptor: &[f32],
     params: &ExtractParams,
     smoothed_log: Option<&[f32]>,
+    cache: Option<&CandidateCache>,
 ) -> Result<Extraction> {
     params.validate()?;
     check_fields(mesh, shape_radius, descriptor)?;
     let found = match params.method {
         Method::Paper => paper::extract(mesh, shape_radius, descriptor, params),
-        Method::Junctura => improved::extract(mesh, shape_radius, smoothed_log, descriptor, params),
+        Method::Junctura => improved::extract(mesh, shape_radius, smoothed_log, descriptor, params, cache),
     };
     Ok(finish(mesh, shape_radius, found))
 }

@@ -129,6 +129,103 @@ impl<'m> SectionTree<'m> {
     }
 }
 
+/// A scan of many offsets is made from the faces the tree finds in the whole cylinder when
+/// they are at most this many per offset (a short cylinder on a coarse mesh: sorting them
+/// once costs less than finding each section's in the tree), else section by section.
+pub const GATHERED_FACES_PER_OFFSET: usize = 100;
+
+impl<'m> SectionTree<'m> {
+    /// The faces of the leaves whose boxes reach the cylinder, or `None` when they are more
+    /// than `limit`.
+    fn leaf_faces_within(
+        &self,
+        center: Vec3,
+        a: Vec3,
+        radius: f32,
+        half_length: f32,
+        limit: usize,
+    ) -> Option<Vec<u32>> {
+        let tol = snap_tolerance(self.mesh, center);
+        let margin = 2.0 * (tol + 8.0 * f32::EPSILON * half_length);
+        let (lo, hi) = (-half_length - margin, half_length + margin);
+        let abs_axis = a.abs();
+        let mut faces = Vec::new();
+        let mut stack = Vec::new();
+        let top = self.levels.len() - 1;
+        if !self.levels[top].is_empty() {
+            stack.push((top, 0));
+        }
+        while let Some((level, i)) = stack.pop() {
+            let node = self.levels[level][i];
+            let q = (node.min + node.max) * 0.5 - center;
+            let half = (node.max - node.min) * 0.5;
+            let slack = BOX_SLACK * (q.abs().max_element() + half.max_element()) + margin;
+            let (along, spread) = (q.dot(a), half.dot(abs_axis));
+            if along - spread > hi + slack || along + spread < lo - slack {
+                continue;
+            }
+            if (q - a * along).length() - half.length() > radius + node.bound + slack {
+                continue;
+            }
+            if level > 0 {
+                for child in [2 * i, 2 * i + 1] {
+                    if child < self.levels[level - 1].len() {
+                        stack.push((level - 1, child));
+                    }
+                }
+                continue;
+            }
+            faces.extend_from_slice(&self.order[i * LEAF..((i + 1) * LEAF).min(self.order.len())]);
+            if faces.len() > limit {
+                return None;
+            }
+        }
+        Some(faces)
+    }
+
+    /// An [`AxisScanner`](super::AxisScanner) of the cylinder built from the faces the tree
+    /// finds within it: the scanner [`AxisScanner::new`](super::AxisScanner::new) builds with
+    /// the same arguments, at the cost of the cylinder's faces rather than the mesh's.
+    ///
+    /// # Errors
+    /// Those of [`AxisScanner::new`](super::AxisScanner::new).
+    pub fn axis_scanner(
+        &self,
+        center: Vec3,
+        axis: Vec3,
+        radius: f32,
+        half_length: f32,
+    ) -> Result<super::AxisScanner<'m>> {
+        let a = checked_frame(center, axis, radius, half_length)?;
+        let faces = self.leaf_faces_within(center, a, radius, half_length, usize::MAX).unwrap_or_default();
+        super::AxisScanner::from_faces(self.mesh, &faces, center, axis, radius, half_length)
+    }
+
+    /// The sections of [`SectionTree::scanner`]`(center, axis, radius, half_length).scan(offsets)`,
+    /// found the cheaper way: from the cylinder's faces sorted once ([`SectionTree::axis_scanner`])
+    /// when they are few ([`GATHERED_FACES_PER_OFFSET`]), else section by section.
+    ///
+    /// # Errors
+    /// Those of [`SectionTree::scanner`].
+    pub fn scan(
+        &self,
+        center: Vec3,
+        axis: Vec3,
+        radius: f32,
+        half_length: f32,
+        offsets: &[f32],
+    ) -> Result<Vec<ScanSample>> {
+        let a = checked_frame(center, axis, radius, half_length)?;
+        let limit = GATHERED_FACES_PER_OFFSET.saturating_mul(offsets.len());
+        match self.leaf_faces_within(center, a, radius, half_length, limit) {
+            Some(faces) => {
+                Ok(super::AxisScanner::from_faces(self.mesh, &faces, center, axis, radius, half_length)?.scan(offsets))
+            }
+            None => Ok(self.scanner(center, axis, radius, half_length)?.scan(offsets)),
+        }
+    }
+}
+
 /// The sections of one cylinder, each found in a [`SectionTree`]; see the module docs.
 #[derive(Debug, Clone)]
 pub struct TreeScanner<'t, 'm> {
@@ -275,6 +372,10 @@ mod tests {
                 }
                 let samples = lazy.scan(&offsets);
                 assert_eq!(built.scan(&offsets), samples);
+                let gathered = tree.axis_scanner(center, axis, radius, half).unwrap();
+                assert_eq!(gathered.face_count(), built.face_count());
+                assert_eq!(gathered.scan(&offsets), samples);
+                assert_eq!(tree.scan(center, axis, radius, half, &offsets).unwrap(), samples);
                 rings += samples.iter().filter(|s| s.ring.is_some()).count();
             }
         }
@@ -291,10 +392,14 @@ mod tests {
         for (radius, half) in [(1e-30, 1e-30), (1e-30, 2.0), (2.0, 1e-30), (1e30, 1e30)] {
             let built = AxisScanner::new(&mesh, Vec3::ZERO, Vec3::Z, radius, half).unwrap();
             let lazy = tree.scanner(Vec3::ZERO, Vec3::Z, radius, half).unwrap();
+            let gathered = tree.axis_scanner(Vec3::ZERO, Vec3::Z, radius, half).unwrap();
             for s in [0.0, 0.5 * half, -half] {
                 assert_eq!(built.slice_at(s), lazy.slice_at(s), "{radius} {half} {s}");
+                assert_eq!(built.slice_at(s), gathered.slice_at(s), "{radius} {half} {s}");
             }
         }
         assert!(tree.scanner(Vec3::ZERO, Vec3::ZERO, 1.0, 1.0).is_err());
+        assert!(tree.axis_scanner(Vec3::ZERO, Vec3::ZERO, 1.0, 1.0).is_err());
+        assert!(tree.scan(Vec3::ZERO, Vec3::ZERO, 1.0, 1.0, &[0.0]).is_err());
     }
 }
