@@ -98,21 +98,52 @@ impl Sets {
     }
 }
 
+/// Per vertex, the cuts within whose reach it lies and its side of each (`true` on the
+/// limb's), in ascending cut order: one list for the whole mesh with an offset per vertex.
+struct NearCuts {
+    start: Vec<u32>,
+    near: Vec<(u32, bool)>,
+}
+
+impl NearCuts {
+    fn new(mesh: &TriMesh, cuts: &[Cut]) -> Self {
+        use rayon::prelude::*;
+        let n = mesh.vertex_count();
+        let per_cut: Vec<Vec<(u32, bool)>> = cuts
+            .par_iter()
+            .map(|c| (0..n as u32).filter_map(|v| c.side(mesh.position(v as usize)).map(|s| (v, s))).collect())
+            .collect();
+        let mut start = vec![0u32; n + 1];
+        for &(v, _) in per_cut.iter().flatten() {
+            start[v as usize + 1] += 1;
+        }
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut near = vec![(0u32, false); start[n] as usize];
+        for (k, list) in per_cut.iter().enumerate() {
+            for &(v, s) in list {
+                near[fill[v as usize] as usize] = (k as u32, s);
+                fill[v as usize] += 1;
+            }
+        }
+        NearCuts { start, near }
+    }
+
+    fn of(&self, v: usize) -> &[(u32, bool)] {
+        &self.near[self.start[v] as usize..self.start[v + 1] as usize]
+    }
+}
+
 /// Cuts `mesh` along `junctions` (in its frame) into parts.
 pub fn cut_into_parts(mesh: &TriMesh, junctions: &[Junction]) -> PartGraph {
     let n = mesh.vertex_count();
     let cuts: Vec<Cut> = junctions.iter().map(|j| Cut::new(mesh, j)).collect();
-    // The cuts each vertex is within reach of, with its side.
-    let mut near: Vec<Vec<(u32, bool)>> = vec![Vec::new(); n];
-    for (k, c) in cuts.iter().enumerate() {
-        for (v, slot) in near.iter_mut().enumerate() {
-            if let Some(s) = c.side(mesh.position(v)) {
-                slot.push((k as u32, s));
-            }
-        }
-    }
+    // The cuts each vertex is within reach of, with its side, in ascending cut order.
+    let near = NearCuts::new(mesh, &cuts);
     let blocked_by = |u: usize, v: usize| -> Option<u32> {
-        near[u].iter().find_map(|&(k, su)| near[v].iter().find(|&&(kv, sv)| kv == k && sv != su).map(|_| k))
+        near.of(u).iter().find_map(|&(k, su)| near.of(v).iter().find(|&&(kv, sv)| kv == k && sv != su).map(|_| k))
     };
     // Flood.
     let adj = mesh.adjacency();
@@ -150,7 +181,7 @@ pub fn cut_into_parts(mesh: &TriMesh, junctions: &[Junction]) -> PartGraph {
                 continue;
             }
             if let Some(k) = blocked_by(v, u) {
-                let limb_v = near[v].iter().any(|&(kk, s)| kk == k && s);
+                let limb_v = near.of(v).iter().any(|&(kk, s)| kk == k && s);
                 let pair = if limb_v { (b, a) } else { (a, b) };
                 *pairs[k as usize].entry(pair).or_default() += 1;
                 *shared.entry((a.min(b), a.max(b))).or_default() += 1;
@@ -287,7 +318,7 @@ pub fn cut_into_parts(mesh: &TriMesh, junctions: &[Junction]) -> PartGraph {
         })
         .collect();
     for v in 0..n {
-        for &(k, s) in &near[v] {
+        for &(k, s) in near.of(v) {
             if !s {
                 continue;
             }

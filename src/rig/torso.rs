@@ -143,32 +143,16 @@ pub fn torso_chain(mesh: &TriMesh, member: &[bool], areas: &[f32], attachments: 
         }
         (w > 0.0).then(|| (s / w).as_vec3())
     };
-    // The part's cross-section by the plane across the axis at `t`: the centre of the
-    // points where its edges cross the plane and their mean distance from it (exact on a
-    // coarse mesh, where a slab of vertices holds one or two).
-    let faces: Vec<[(Vec3, f32); 3]> = mesh
-        .triangles()
-        .iter()
-        .filter(|f| f.iter().all(|&v| member[v as usize]))
-        .map(|f| f.map(|v| (mesh.position(v as usize), along(mesh.position(v as usize)))))
-        .collect();
-    let section = |t: f32| -> Option<(Vec3, f32)> {
-        let mut pts = Vec::new();
-        for f in &faces {
-            for k in 0..3 {
-                let ((a, ta), (b, tb)) = (f[k], f[(k + 1) % 3]);
-                let (ta, tb) = (ta - t, tb - t);
-                if (ta < 0.0) != (tb < 0.0) {
-                    pts.push(a.lerp(b, ta / (ta - tb)));
-                }
-            }
-        }
-        if pts.len() < 3 {
-            return None;
-        }
-        let c = pts.iter().copied().sum::<Vec3>() / pts.len() as f32;
-        Some((c, pts.iter().map(|p| p.distance(c)).sum::<f32>() / pts.len() as f32))
+    // The part's cross-sections by the planes across the axis at offsets `ts`: the centre of
+    // the points where its edges cross each plane and their mean distance from it (exact on
+    // a coarse mesh, where a slab of vertices holds one or two).
+    let faces = || {
+        mesh.triangles()
+            .iter()
+            .filter(|f| f.iter().all(|&v| member[v as usize]))
+            .map(|f| f.map(|v| (mesh.position(v as usize), along(mesh.position(v as usize)))))
     };
+    let sections = |ts: &[f32]| cross_sections(faces(), ts);
     let mut chain: Vec<Vec3> =
         ts.iter().map(|&(t, r)| slab(t, r.max(f32::MIN_POSITIVE)).unwrap_or(mean + axis * t)).collect();
     // Beyond an end level the part may reach on (a head or a tail no junction cut off): a
@@ -178,8 +162,8 @@ pub fn torso_chain(mesh: &TriMesh, member: &[bool], areas: &[f32], attachments: 
         (lo.min(t), hi.max(t))
     });
     let (first, last) = (levels[0], levels[levels.len() - 1]);
-    let neck_lo = neck(&section, first.t, lo, first.radius);
-    let neck_hi = neck(&section, last.t, hi, last.radius);
+    let neck_lo = neck(&sections, first.t, lo, first.radius);
+    let neck_hi = neck(&sections, last.t, hi, last.radius);
     // The chain starts at the end with no head beyond it; else at the end level with the
     // larger parts below it (a biped's or a quadruped's hips).
     let from_hi = match (neck_lo.is_some(), neck_hi.is_some()) {
@@ -195,7 +179,7 @@ pub fn torso_chain(mesh: &TriMesh, member: &[bool], areas: &[f32], attachments: 
     let (neck, end_t) = if from_hi { (neck_lo, lo) } else { (neck_hi, hi) };
     let head_tip = neck.map(|q| {
         // The head's end: its section just short of the part's extremity.
-        let end = section(along(q) + 0.95 * (end_t - along(q))).map_or(q, |s| s.0);
+        let end = sections(&[along(q) + 0.95 * (end_t - along(q))])[0].map_or(q, |s| s.0);
         let r = if from_hi { first.radius } else { last.radius };
         let back = (TIP_INSET * r).max(TIP_SHARE * end.distance(q)).min(0.5 * end.distance(q));
         end + (q - end).normalize_or_zero() * back
@@ -203,12 +187,48 @@ pub fn torso_chain(mesh: &TriMesh, member: &[bool], areas: &[f32], attachments: 
     Some(Torso { chain, neck, head_tip })
 }
 
+/// The cross-sections of the `faces` (corners with their offsets along the axis) by the planes
+/// at the offsets `ts`, in one pass over the faces: per offset, the centre of the points
+/// where the edges cross the plane (in face order) and their mean distance from it, or
+/// `None` under three points. An edge from offset `a` to `b` crosses `t` when
+/// `min(a, b) < t <= max(a, b)`, so a face is tested only at the offsets in its range.
+fn cross_sections(faces: impl Iterator<Item = [(Vec3, f32); 3]>, ts: &[f32]) -> Vec<Option<(Vec3, f32)>> {
+    let mut by_offset: Vec<usize> = (0..ts.len()).filter(|&i| !ts[i].is_nan()).collect();
+    by_offset.sort_by(|&a, &b| ts[a].total_cmp(&ts[b]));
+    let sorted: Vec<f32> = by_offset.iter().map(|&i| ts[i]).collect();
+    let mut pts: Vec<Vec<Vec3>> = vec![Vec::new(); ts.len()];
+    for f in faces {
+        let lo = f[0].1.min(f[1].1).min(f[2].1);
+        let hi = f[0].1.max(f[1].1).max(f[2].1);
+        let (start, end) = (sorted.partition_point(|&t| t <= lo), sorted.partition_point(|&t| t <= hi));
+        for &i in &by_offset[start..end] {
+            let t = ts[i];
+            for k in 0..3 {
+                let ((a, ta), (b, tb)) = (f[k], f[(k + 1) % 3]);
+                let (ta, tb) = (ta - t, tb - t);
+                if (ta < 0.0) != (tb < 0.0) {
+                    pts[i].push(a.lerp(b, ta / (ta - tb)));
+                }
+            }
+        }
+    }
+    pts.into_iter()
+        .map(|pts| {
+            if pts.len() < 3 {
+                return None;
+            }
+            let c = pts.iter().copied().sum::<Vec3>() / pts.len() as f32;
+            Some((c, pts.iter().map(|p| p.distance(c)).sum::<f32>() / pts.len() as f32))
+        })
+        .collect()
+}
+
 /// Between an end level at `from` and the part's extent at `to` along the axis (either
 /// direction), the narrowest slab's centre, when the part reaches on more than
 /// [`SPINE_GAP`] `radius` beyond the level and widens by [`NECK_WIDENING`] beyond that
-/// section: the base of a head (or a tail) that no junction cuts off. `section(t)` is the
-/// centre and width of the part's cross-section at `t`.
-fn neck(section: &dyn Fn(f32) -> Option<(Vec3, f32)>, from: f32, to: f32, radius: f32) -> Option<Vec3> {
+/// section: the base of a head (or a tail) that no junction cuts off. `sections(ts)` are the
+/// centre and width of the part's cross-section at each offset of `ts`.
+fn neck(sections: &dyn Fn(&[f32]) -> Vec<Option<(Vec3, f32)>>, from: f32, to: f32, radius: f32) -> Option<Vec3> {
     let reach = (to - from).abs();
     let r = radius.max(f32::MIN_POSITIVE);
     if reach <= SPINE_GAP * r {
@@ -218,12 +238,9 @@ fn neck(section: &dyn Fn(f32) -> Option<(Vec3, f32)>, from: f32, to: f32, radius
     // Sections every NECK_STEP radii, at most NECK_SECTIONS of them (each reads every face).
     let step = (NECK_STEP * r).max(reach / NECK_SECTIONS as f32);
     let steps = ((reach - 2.0 * r) / step).floor().max(0.0) as usize;
-    let profile: Vec<(f32, (Vec3, f32))> = (0..=steps)
-        .filter_map(|k| {
-            let t = from + dir * (r + k as f32 * step);
-            section(t).map(|s| (t, s))
-        })
-        .collect();
+    let ts: Vec<f32> = (0..=steps).map(|k| from + dir * (r + k as f32 * step)).collect();
+    let profile: Vec<(f32, (Vec3, f32))> =
+        ts.iter().zip(sections(&ts)).filter_map(|(&t, s)| s.map(|s| (t, s))).collect();
     let (at, narrowest) =
         profile.iter().enumerate().min_by(|a, b| a.1.1.1.total_cmp(&b.1.1.1)).map(|(k, &(t, s))| (k, (t, s)))?;
     let widest_beyond = profile[at..].iter().map(|p| p.1.1).fold(0.0f32, f32::max);
@@ -234,6 +251,41 @@ fn neck(section: &dyn Fn(f32) -> Option<(Vec3, f32)>, from: f32, to: f32, radius
 #[allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 mod tests {
     use super::*;
+
+    /// The one-pass sections are those of a pass over every face per offset (bit for bit),
+    /// offsets in any order, repeated, on vertices and beyond the faces included.
+    #[test]
+    fn one_pass_sections_are_those_of_a_pass_per_offset() {
+        let (v, t) = crate::shapes::body_with_limb(1.0, 0.3, 2.5, 60, 24);
+        let axis = Vec3::new(0.3, 0.2, 1.0).normalize();
+        let faces: Vec<[(Vec3, f32); 3]> =
+            t.iter().map(|f| f.map(|i| (Vec3::from(v[i as usize]), Vec3::from(v[i as usize]).dot(axis)))).collect();
+        let one = |t: f32| -> Option<(Vec3, f32)> {
+            let mut pts = Vec::new();
+            for f in &faces {
+                for k in 0..3 {
+                    let ((a, ta), (b, tb)) = (f[k], f[(k + 1) % 3]);
+                    let (ta, tb) = (ta - t, tb - t);
+                    if (ta < 0.0) != (tb < 0.0) {
+                        pts.push(a.lerp(b, ta / (ta - tb)));
+                    }
+                }
+            }
+            if pts.len() < 3 {
+                return None;
+            }
+            let c = pts.iter().copied().sum::<Vec3>() / pts.len() as f32;
+            Some((c, pts.iter().map(|p| p.distance(c)).sum::<f32>() / pts.len() as f32))
+        };
+        let mut ts: Vec<f32> = (0..40).map(|k| 2.9 - 0.13 * k as f32).collect();
+        ts.extend([0.5, 0.5, faces[7][1].1, -10.0, 10.0, f32::NAN]);
+        let got = cross_sections(faces.iter().copied(), &ts);
+        assert_eq!(got.len(), ts.len());
+        for (&t, g) in ts.iter().zip(&got) {
+            assert_eq!(*g, one(t), "at {t}");
+        }
+        assert!(got.iter().filter(|g| g.is_some()).count() > 20);
+    }
 
     /// A box 1 × 4 × 1 along y, legs attached at y = −1.8, arms at y = 1.5, a head at 2:
     /// the chain runs from the legs' level through [`SPINE_JOINTS`] evenly spaced spine
