@@ -317,13 +317,13 @@ pub fn cut_into_parts(mesh: &TriMesh, junctions: &[Junction]) -> PartGraph {
             }
         })
         .collect();
-    for v in 0..n {
+    for (v, &part) in part_per_vertex.iter().enumerate() {
         for &(k, s) in near.of(v) {
             if !s {
                 continue;
             }
             let limb = junction_parts[k as usize][1];
-            if part_per_vertex[v] == limb && adj.neighbors(v).iter().any(|&u| blocked_by(v, u as usize) == Some(k)) {
+            if part == limb && adj.neighbors(v).iter().any(|&u| blocked_by(v, u as usize) == Some(k)) {
                 cut_vertices[k as usize].push(v as u32);
             }
         }

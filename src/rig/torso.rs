@@ -187,12 +187,15 @@ pub fn torso_chain(mesh: &TriMesh, member: &[bool], areas: &[f32], attachments: 
     Some(Torso { chain, neck, head_tip })
 }
 
+/// A cross-section's centre and mean radius, if it has three points or more.
+type Section = Option<(Vec3, f32)>;
+
 /// The cross-sections of the `faces` (corners with their offsets along the axis) by the planes
 /// at the offsets `ts`, in one pass over the faces: per offset, the centre of the points
 /// where the edges cross the plane (in face order) and their mean distance from it, or
 /// `None` under three points. An edge from offset `a` to `b` crosses `t` when
 /// `min(a, b) < t <= max(a, b)`, so a face is tested only at the offsets in its range.
-fn cross_sections(faces: impl Iterator<Item = [(Vec3, f32); 3]>, ts: &[f32]) -> Vec<Option<(Vec3, f32)>> {
+fn cross_sections(faces: impl Iterator<Item = [(Vec3, f32); 3]>, ts: &[f32]) -> Vec<Section> {
     let mut by_offset: Vec<usize> = (0..ts.len()).filter(|&i| !ts[i].is_nan()).collect();
     by_offset.sort_by(|&a, &b| ts[a].total_cmp(&ts[b]));
     let sorted: Vec<f32> = by_offset.iter().map(|&i| ts[i]).collect();
@@ -228,7 +231,7 @@ fn cross_sections(faces: impl Iterator<Item = [(Vec3, f32); 3]>, ts: &[f32]) -> 
 /// [`SPINE_GAP`] `radius` beyond the level and widens by [`NECK_WIDENING`] beyond that
 /// section: the base of a head (or a tail) that no junction cuts off. `sections(ts)` are the
 /// centre and width of the part's cross-section at each offset of `ts`.
-fn neck(sections: &dyn Fn(&[f32]) -> Vec<Option<(Vec3, f32)>>, from: f32, to: f32, radius: f32) -> Option<Vec3> {
+fn neck(sections: &dyn Fn(&[f32]) -> Vec<Section>, from: f32, to: f32, radius: f32) -> Option<Vec3> {
     let reach = (to - from).abs();
     let r = radius.max(f32::MIN_POSITIVE);
     if reach <= SPINE_GAP * r {
