@@ -32,6 +32,7 @@ pub use topology::{EdgeInfo, VertexAdjacency};
 
 use crate::error::{JuncturaError, Result};
 use glam::Vec3;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// The largest coordinate magnitude [`TriMesh::new`] accepts. Past it the f32 arithmetic
@@ -120,33 +121,32 @@ impl TriMesh {
         if triangles.is_empty() {
             return Err(JuncturaError::EmptyMesh { what: "triangles" });
         }
-        for (i, p) in vertices.iter().enumerate() {
+        // The first bad vertex and the first bad face, as a sequential scan finds them.
+        let bad_vertex = |p: &[f32; 3]| !p.iter().all(|c| c.is_finite()) || p.iter().any(|c| c.abs() > MAX_COORDINATE);
+        if let Some(i) = vertices.par_iter().position_first(bad_vertex) {
+            let p = vertices[i];
+            let (x, y, z) = (p[0], p[1], p[2]);
             if !p.iter().all(|c| c.is_finite()) {
-                return Err(JuncturaError::NonFinite { vertex: i, x: p[0], y: p[1], z: p[2] });
+                return Err(JuncturaError::NonFinite { vertex: i, x, y, z });
             }
-            if p.iter().any(|c| c.abs() > MAX_COORDINATE) {
-                let (x, y, z) = (p[0], p[1], p[2]);
-                return Err(JuncturaError::HugeCoordinate { vertex: i, x, y, z, limit: MAX_COORDINATE });
-            }
+            return Err(JuncturaError::HugeCoordinate { vertex: i, x, y, z, limit: MAX_COORDINATE });
         }
         let n = vertices.len();
-        for (f, t) in triangles.iter().enumerate() {
-            for &i in t {
-                if i as usize >= n {
-                    return Err(JuncturaError::IndexOutOfRange { face: f, vertex: i64::from(i), vertex_count: n });
-                }
-            }
+        if let Some(f) = triangles.par_iter().position_first(|t| t.iter().any(|&i| i as usize >= n)) {
+            let i = triangles[f].into_iter().find(|&i| i as usize >= n).unwrap_or_default();
+            return Err(JuncturaError::IndexOutOfRange { face: f, vertex: i64::from(i), vertex_count: n });
         }
-        let (bbox_min, bbox_max) =
-            vertices.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
-                (lo.min(Vec3::from(*p)), hi.max(Vec3::from(*p)))
-            });
+        // Minima and maxima: the same in any order.
+        let (bbox_min, bbox_max) = vertices.par_iter().map(|p| (Vec3::from(*p), Vec3::from(*p))).reduce(
+            || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
         // Areas and normals are computed at unit scale (times a power of two, which is exact),
         // so that a mesh in kilometres or in micrometres has the same faces and normals as
         // at scale 1: its cross products neither underflow nor overflow.
         let unit = unit_scale((bbox_max - bbox_min).length());
         let degenerate: Vec<bool> = triangles
-            .iter()
+            .par_iter()
             .map(|&t| {
                 t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || {
                     let c = scaled_face_cross(&vertices, t, unit);
@@ -161,19 +161,14 @@ impl TriMesh {
 
         // Components over non-degenerate faces, then orientation by signed volume.
         let (component_per_vertex, components) = topology::components(n, &triangles, &degenerate);
-        let reoriented_faces = orientation::orient_consistently(&mut triangles, &degenerate);
+        let (reoriented_faces, edges) = orientation::orient_consistently(&mut triangles, &degenerate);
         let flipped_components =
             orientation::orient_outward(&vertices, &mut triangles, &degenerate, &component_per_vertex, components);
 
-        // Three independent passes over the oriented faces, on the threads there are.
-        let (edges, (adjacency, vertex_normals)) = rayon::join(
-            || topology::edge_info(&triangles, &degenerate),
-            || {
-                rayon::join(
-                    || VertexAdjacency::from_triangles(n, &triangles, &degenerate),
-                    || area_weighted_normals(&vertices, &triangles, &degenerate, unit),
-                )
-            },
+        // Two independent passes over the oriented faces, on the threads there are.
+        let (adjacency, vertex_normals) = rayon::join(
+            || VertexAdjacency::from_triangles(n, &triangles, &degenerate),
+            || area_weighted_normals(&vertices, &triangles, &degenerate, unit),
         );
         let isolated_vertices = (0..n).filter(|&i| adjacency.neighbors(i).is_empty()).count();
 

@@ -2,14 +2,37 @@
 //! every edge two faces share (a mesh exported with some faces reversed, a soup welded
 //! back), then every component whose signed volume is negative turned inside out.
 
+use super::topology::EdgeInfo;
 use glam::DVec3;
 use std::collections::VecDeque;
 
 /// Turns faces so that the two faces on every edge they alone share traverse it in
 /// opposite directions, spreading from the lowest face of each patch (breadth first), each
 /// patch keeping the orientation most of its faces have; a non-orientable patch keeps the
-/// first orientation each face gets. Returns how many faces were turned.
-pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool]) -> usize {
+/// first orientation each face gets. Returns how many faces were turned and the mesh's edge
+/// counts ([`topology::edge_info`](super::topology::edge_info)'s, which turning faces does
+/// not change), both from one pass over the edges when no face needs turning.
+pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool]) -> (usize, EdgeInfo) {
+    let mut info = EdgeInfo::default();
+    let mut any_same = false;
+    super::topology::edge_runs(
+        triangles,
+        degenerate,
+        |upper, _, forward| (upper, forward),
+        |e| e.0,
+        |_, run| {
+            info.edges += 1;
+            match run {
+                [_] => info.boundary += 1,
+                [x, y] => any_same |= x.1 == y.1,
+                _ => info.non_manifold += 1,
+            }
+        },
+    );
+    // Every edge two faces share is traversed both ways: the spread would turn no face.
+    if !any_same {
+        return (0, info);
+    }
     // The other face of every face's edges shared by exactly two faces, and whether the two
     // go the same way along it (then one of them must turn): at most one per edge, so three
     // per face, in a flat array (with their count) rather than a list per face.
@@ -68,7 +91,7 @@ pub(crate) fn orient_consistently(triangles: &mut [[u32; 3]], degenerate: &[bool
             turned += 1;
         }
     }
-    turned
+    (turned, info)
 }
 
 /// Turns inside out every component whose signed volume (about its own centroid, so an
@@ -198,7 +221,8 @@ mod tests {
         t.push([a, a, b]);
         let degenerate: Vec<bool> = t.iter().map(|f| f[0] == f[1] || f[1] == f[2] || f[0] == f[2]).collect();
         let (mut fast, mut simple) = (t.clone(), t);
-        let turned = orient_consistently(&mut fast, &degenerate);
+        let (turned, info) = orient_consistently(&mut fast, &degenerate);
+        assert_eq!(info, crate::mesh::topology::edge_info(&fast, &degenerate));
         assert_eq!(turned, orient_consistently_simple(&mut simple, &degenerate));
         assert!(turned > 100, "{turned} faces turned");
         assert_eq!(fast, simple);
@@ -213,7 +237,7 @@ mod tests {
             t[k].swap(0, 1);
         }
         let degenerate = vec![false; t.len()];
-        assert_eq!(orient_consistently(&mut t, &degenerate), 4);
+        assert_eq!(orient_consistently(&mut t, &degenerate).0, 4);
         // The same faces as the original, each the same way round (up to rotation).
         let key = |f: &[u32; 3]| {
             let k = (0..3).min_by_key(|&i| f[i]).unwrap_or(0);

@@ -12,7 +12,7 @@
 //! - otherwise a **part**, closed or open, on which junctions are looked for.
 
 use super::TriMesh;
-use super::convexity::{CONVEX_VOLUME_SHARE, hull_volume_shares};
+use super::convexity::convex_components;
 use glam::DVec3;
 use rayon::slice::ParallelSliceMut;
 use serde::Serialize;
@@ -71,7 +71,7 @@ impl Parts {
         let total: f64 = area.iter().sum::<f64>().max(f64::MIN_POSITIVE);
         let area_share: Vec<f64> = area.iter().map(|a| a / total).collect();
         let closed = mesh.closed_components();
-        let shares = hull_volume_shares(mesh);
+        let convex = convex_components(mesh);
         let open_shares = open_volume_shares(mesh, &closed);
         let kind = (0..n)
             .map(|c| {
@@ -80,7 +80,7 @@ impl Parts {
                 } else if !closed[c] {
                     // No hull at all: flat.
                     if open_shares[c].is_none_or(|s| s < SHELL_VOLUME_SHARE) { PartKind::Shell } else { PartKind::Open }
-                } else if shares[c].is_some_and(|s| s >= CONVEX_VOLUME_SHARE) {
+                } else if convex[c] {
                     PartKind::Convex
                 } else {
                     PartKind::Closed

@@ -124,7 +124,9 @@ pub(crate) fn components(n: usize, triangles: &[[u32; 3]], degenerate: &[bool]) 
     (out, count as usize)
 }
 
-/// Classifies the undirected edges of the non-degenerate faces.
+/// Classifies the undirected edges of the non-degenerate faces (the oracle of the counts
+/// [`super::orientation::orient_consistently`] makes on its pass over the edges).
+#[cfg(test)]
 pub(crate) fn edge_info(triangles: &[[u32; 3]], degenerate: &[bool]) -> EdgeInfo {
     let mut info = EdgeInfo::default();
     for_each_edge(triangles, degenerate, |_, faces| {
