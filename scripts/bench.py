@@ -200,15 +200,21 @@ def worker_analyze(job: dict) -> dict:
         junctura.analyze(v, t)  # warm-up (skipped for single runs on large meshes)
     runs = []
     sample = job.get("sample", "auto")
-    for _ in range(job["repeats"]):
+    # Every other run (the first after the warm-up) has its triangles' corners rotated (the
+    # same surface in other bits), so that no run finds the surface, BVH or candidate cuts
+    # the call before kept: each is a whole analysis. The re-extraction after it is the
+    # slider's, on what it kept.
+    turned = np.ascontiguousarray(t[:, [1, 2, 0]])
+    for i in range(job["repeats"]):
+        tri = turned if i % 2 == 0 else t
         load = os.getloadavg()[0]
         c0, w0 = time.process_time(), time.perf_counter()
-        a = junctura.analyze(v, t, sample=sample)
+        a = junctura.analyze(v, tri, sample=sample)
         wall, cpu = time.perf_counter() - w0, time.process_time() - c0
         d = a.diagnostics
         # Re-extraction from the cached fields (a threshold slider in Blender).
         w0 = time.perf_counter()
-        junctura.extract_junctions(v, t, a.shape_radius, a.descriptor)
+        junctura.extract_junctions(v, tri, a.shape_radius, a.descriptor)
         extract = time.perf_counter() - w0
         runs.append({"wall": wall, "cpu": cpu, "load": load, "timings": dict(d["timings"]), "rays": d["rays_cast"],
                      "sampled": d["sampled_vertices"], "junctions": len(a.junctions), "extract": extract})
