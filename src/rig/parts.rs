@@ -207,10 +207,14 @@ pub fn cut_into_parts(mesh: &TriMesh, junctions: &[Junction]) -> PartGraph {
     let mut comp_of_region = vec![u32::MAX; regions as usize];
     let mut alone = vec![true; regions as usize];
     {
-        let mut first_region_of_comp: std::collections::HashMap<u32, u32> = Default::default();
+        let mut first_region_of_comp = vec![u32::MAX; mesh.diagnostics().components];
         for v in 0..n {
             comp_of_region[label[v] as usize] = comp[v];
-            let r = *first_region_of_comp.entry(comp[v]).or_insert(label[v]);
+            let first = &mut first_region_of_comp[comp[v] as usize];
+            if *first == u32::MAX {
+                *first = label[v];
+            }
+            let r = *first;
             if r != label[v] {
                 alone[r as usize] = false;
                 alone[label[v] as usize] = false;
