@@ -344,10 +344,14 @@ def extract_junctions(
     The surface made from the mesh before any ray (welded, at unit scale, smoothed, and
     above 100,000 vertices its simplified copy) is kept from the last analyze or
     extract_junctions call and used again when the vertices and triangles are the same,
-    bit for bit, with the same method and denoise: re-extracting a 1M-vertex mesh at
-    another threshold takes about a second instead of seven. Its BVH is kept too, so
-    analyze on the same mesh again (another ray count or seed) does not build it. One mesh
-    is kept at a time.
+    bit for bit, with the same method and denoise. Its BVH is kept too, so analyze on the
+    same mesh again (another ray count or seed) does not build it, and so are the candidate
+    cuts of the last extraction with the fields it came from: extracting again from the
+    same shape_radius and descriptor (bit for bit), with a seed quantile
+    max(threshold_quantile, 0.7) at or above theirs, re-scores them instead of cutting them
+    again, with the same junctions. Re-extracting at
+    another threshold takes about 12 ms on a 14k-vertex mesh and 0.4 s on a 1M-vertex one
+    (the rig most of it). One mesh is kept at a time.
 
     Raises:
         JuncturaError: bad arrays or parameters.
