@@ -147,10 +147,33 @@ impl<'m> SectionTree<'m> {
     ) -> Option<Vec<u32>> {
         let tol = snap_tolerance(self.mesh, center);
         let margin = 2.0 * (tol + 8.0 * f32::EPSILON * half_length);
-        let (lo, hi) = (-half_length - margin, half_length + margin);
-        let abs_axis = a.abs();
         let mut faces = Vec::new();
-        let mut stack = Vec::new();
+        let slab = (-half_length - margin, half_length + margin);
+        let whole = self.visit_leaves(center, a, radius, slab, margin, &mut Vec::new(), |leaf| {
+            faces.extend_from_slice(leaf);
+            faces.len() <= limit
+        });
+        whole.then_some(faces)
+    }
+
+    /// Calls `visit` with the faces of every leaf whose box may reach the slab `slab` of
+    /// offsets along the unit axis `a` through `center` within `radius` of the axis (plus
+    /// `pad` and the boxes' rounding room), until it returns `false`, with `stack` as the
+    /// traversal's (reused across calls). Returns whether every such leaf was visited.
+    #[allow(clippy::too_many_arguments, reason = "the cylinder's parameters, one by one")]
+    fn visit_leaves(
+        &self,
+        center: Vec3,
+        a: Vec3,
+        radius: f32,
+        slab: (f32, f32),
+        pad: f32,
+        stack: &mut Vec<(usize, usize)>,
+        mut visit: impl FnMut(&[u32]) -> bool,
+    ) -> bool {
+        let (lo, hi) = slab;
+        let abs_axis = a.abs();
+        stack.clear();
         let top = self.levels.len() - 1;
         if !self.levels[top].is_empty() {
             stack.push((top, 0));
@@ -159,7 +182,7 @@ impl<'m> SectionTree<'m> {
             let node = self.levels[level][i];
             let q = (node.min + node.max) * 0.5 - center;
             let half = (node.max - node.min) * 0.5;
-            let slack = BOX_SLACK * (q.abs().max_element() + half.max_element()) + margin;
+            let slack = BOX_SLACK * (q.abs().max_element() + half.max_element()) + pad;
             let (along, spread) = (q.dot(a), half.dot(abs_axis));
             if along - spread > hi + slack || along + spread < lo - slack {
                 continue;
@@ -175,12 +198,11 @@ impl<'m> SectionTree<'m> {
                 }
                 continue;
             }
-            faces.extend_from_slice(&self.order[i * LEAF..((i + 1) * LEAF).min(self.order.len())]);
-            if faces.len() > limit {
-                return None;
+            if !visit(&self.order[i * LEAF..((i + 1) * LEAF).min(self.order.len())]) {
+                return false;
             }
         }
-        Some(faces)
+        true
     }
 
     /// An [`AxisScanner`](super::AxisScanner) of the cylinder built from the faces the tree
@@ -298,36 +320,10 @@ impl TreeScanner<'_, '_> {
         let margin = 2.0 * (self.tol + 8.0 * f32::EPSILON * self.half_length);
         let tol = self.tol + 8.0 * f32::EPSILON * t.abs();
         let (lo, hi) = (t - 2.0 * tol, t + 2.0 * tol);
-        let abs_axis = a.abs();
         let mut cut = std::mem::take(&mut scratch.faces);
         cut.clear();
-        stack.clear();
-        let top = tree.levels.len() - 1;
-        if !tree.levels[top].is_empty() {
-            stack.push((top, 0));
-        }
         let (vertices, triangles) = (tree.mesh.vertices(), tree.mesh.triangles());
-        while let Some((level, i)) = stack.pop() {
-            let node = tree.levels[level][i];
-            let q = (node.min + node.max) * 0.5 - c;
-            let half = (node.max - node.min) * 0.5;
-            let slack = BOX_SLACK * (q.abs().max_element() + half.max_element()) + 2.0 * tol;
-            let (along, spread) = (q.dot(a), half.dot(abs_axis));
-            if along - spread > hi + slack || along + spread < lo - slack {
-                continue;
-            }
-            if (q - a * along).length() - half.length() > self.radius + node.bound + slack {
-                continue;
-            }
-            if level > 0 {
-                for child in [2 * i, 2 * i + 1] {
-                    if child < tree.levels[level - 1].len() {
-                        stack.push((level - 1, child));
-                    }
-                }
-                continue;
-            }
-            let faces = &tree.order[i * LEAF..((i + 1) * LEAF).min(tree.order.len())];
+        tree.visit_leaves(c, a, self.radius, (lo, hi), 2.0 * tol, stack, |faces| {
             for &face in faces {
                 if let Some(f) = scan_face(vertices, triangles, face, c, a, self.radius, self.half_length, margin)
                     && f.lo < hi
@@ -336,7 +332,8 @@ impl TreeScanner<'_, '_> {
                     cut.push((f.face, f.tri, f.s));
                 }
             }
-        }
+            true
+        });
         trace_in_face_order(vertices, &mut cut, t, tol, a, scratch, out);
         scratch.faces = cut;
     }

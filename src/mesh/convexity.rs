@@ -20,17 +20,7 @@ const HULL_POINTS: usize = 100_000;
 /// that is open or non-manifold, whose volume is not defined, or too small for a hull).
 pub fn hull_volume_shares(mesh: &TriMesh) -> Vec<Option<f64>> {
     let parts = mesh.diagnostics().components;
-    let comp = mesh.component_per_vertex();
-    let mut volume = vec![0.0f64; parts];
-    let open: Vec<bool> = mesh.closed_components().into_iter().map(|c| !c).collect();
-    for (f, t) in mesh.triangles().iter().enumerate() {
-        if mesh.is_degenerate(f) {
-            continue;
-        }
-        let c = comp[t[0] as usize];
-        let p = |i: u32| DVec3::from(mesh.vertices()[i as usize].map(f64::from));
-        volume[c as usize] += p(t[0]).dot(p(t[1]).cross(p(t[2]))) / 6.0;
-    }
+    let (volume, open) = signed_volumes(mesh);
     let hulls = hull_volumes(mesh, &open.iter().map(|o| !o).collect::<Vec<_>>());
     (0..parts)
         .map(|c| {
@@ -40,6 +30,22 @@ pub fn hull_volume_shares(mesh: &TriMesh) -> Vec<Option<f64>> {
             hulls[c].filter(|&h| h > 0.0).map(|h| volume[c] / h)
         })
         .collect()
+}
+
+/// Per component, its signed volume (about the origin: meaningful when it is closed) and
+/// whether it is open.
+fn signed_volumes(mesh: &TriMesh) -> (Vec<f64>, Vec<bool>) {
+    let comp = mesh.component_per_vertex();
+    let mut volume = vec![0.0f64; mesh.diagnostics().components];
+    for (f, t) in mesh.triangles().iter().enumerate() {
+        if mesh.is_degenerate(f) {
+            continue;
+        }
+        let c = comp[t[0] as usize];
+        let p = |i: u32| DVec3::from(mesh.vertices()[i as usize].map(f64::from));
+        volume[c as usize] += p(t[0]).dot(p(t[1]).cross(p(t[2]))) / 6.0;
+    }
+    (volume, mesh.closed_components().into_iter().map(|c| !c).collect())
 }
 
 /// The volume of the convex hull of every component `which` selects (`None` for the others
@@ -80,21 +86,11 @@ const PROBE_POINTS: usize = 1000;
 /// at a fraction of the hull's cost); only the others get the full hull.
 pub fn convex_components(mesh: &TriMesh) -> Vec<bool> {
     let parts = mesh.diagnostics().components;
-    let comp = mesh.component_per_vertex();
-    let mut volume = vec![0.0f64; parts];
     let mut count = vec![0usize; parts];
-    for &c in comp {
+    for &c in mesh.component_per_vertex() {
         count[c as usize] += 1;
     }
-    let open: Vec<bool> = mesh.closed_components().into_iter().map(|c| !c).collect();
-    for (f, t) in mesh.triangles().iter().enumerate() {
-        if mesh.is_degenerate(f) {
-            continue;
-        }
-        let c = comp[t[0] as usize];
-        let p = |i: u32| DVec3::from(mesh.vertices()[i as usize].map(f64::from));
-        volume[c as usize] += p(t[0]).dot(p(t[1]).cross(p(t[2]))) / 6.0;
-    }
+    let (volume, open) = signed_volumes(mesh);
     let solid: Vec<bool> = (0..parts).map(|c| !open[c] && volume[c] > 0.0).collect();
     let fills =
         |hull: Option<f64>, c: usize| hull.filter(|&h| h > 0.0).is_some_and(|h| volume[c] / h >= CONVEX_VOLUME_SHARE);
