@@ -81,7 +81,7 @@ const PROBE_POINTS: usize = 1000;
 
 /// Per component, whether it is closed and fills at least [`CONVEX_VOLUME_SHARE`] of its
 /// convex hull: [`hull_volume_shares`]'s decision. A component is first measured against
-/// the hull of a subset of its hull's points ([`PROBE_POINTS`]), which is no larger: one that
+/// the hull of a subset of its hull's points ([`PROBE_POINTS`]), which is no larger (up to the hull code's rounding): one that
 /// fills less than the share of that fills less of the full hull too (an articulated shape,
 /// at a fraction of the hull's cost); only the others get the full hull.
 pub fn convex_components(mesh: &TriMesh) -> Vec<bool> {
@@ -99,8 +99,9 @@ pub fn convex_components(mesh: &TriMesh) -> Vec<bool> {
     let thin = (largest / PROBE_POINTS).max(1);
     let probed: Vec<bool> = if thin > 1 {
         let probe = hull_volumes_thinned(mesh, &solid, thin);
-        // Too few points for a hull of the subset: no verdict, the full hull decides.
-        (0..parts).map(|c| solid[c] && (probe[c].is_none() || fills(probe[c], c))).collect()
+        // No hull of the subset, or a flat one (its points coplanar: a sample of one ring of
+        // a sphere): no verdict, the full hull decides.
+        (0..parts).map(|c| solid[c] && (probe[c].is_none_or(|h| !(h > 0.0)) || fills(probe[c], c))).collect()
     } else {
         solid.clone()
     };
@@ -161,6 +162,31 @@ mod tests {
         for k in [0.1, 0.2, 0.3, 0.5] {
             cases.push((dented(k), st.clone()));
         }
+        // A sphere of 64 segments laid out ring by ring: every 64th vertex is on one
+        // meridian, so the probe's points are coplanar and its hull flat.
+        let (segs, rings) = (64usize, 1000usize);
+        let mut uv: Vec<[f32; 3]> = Vec::new();
+        for r in 1..=rings {
+            let th = std::f32::consts::PI * r as f32 / (rings + 1) as f32;
+            for k in 0..segs {
+                let ph = std::f32::consts::TAU * k as f32 / segs as f32;
+                uv.push([th.sin() * ph.sin(), th.cos(), th.sin() * ph.cos()]);
+            }
+        }
+        uv.push([0.0, 1.0, 0.0]);
+        uv.push([0.0, -1.0, 0.0]);
+        let (north, south) = ((segs * rings) as u32, (segs * rings + 1) as u32);
+        let at = |r: usize, k: usize| (r * segs + k % segs) as u32;
+        let mut uvt: Vec<[u32; 3]> = Vec::new();
+        for k in 0..segs {
+            uvt.push([north, at(0, k + 1), at(0, k)]);
+            uvt.push([south, at(rings - 1, k), at(rings - 1, k + 1)]);
+            for r in 0..rings - 1 {
+                uvt.push([at(r, k), at(r, k + 1), at(r + 1, k + 1)]);
+                uvt.push([at(r, k), at(r + 1, k + 1), at(r + 1, k)]);
+            }
+        }
+        cases.push((uv, uvt));
         let mut seen = [false; 2];
         for (i, (v, t)) in cases.iter().enumerate() {
             let m = TriMesh::new(v.clone(), t.clone()).unwrap();
