@@ -101,7 +101,9 @@ pub fn convex_components(mesh: &TriMesh) -> Vec<bool> {
         let probe = hull_volumes_thinned(mesh, &solid, thin);
         // No hull of the subset, or a flat one (its points coplanar: a sample of one ring of
         // a sphere): no verdict, the full hull decides.
-        (0..parts).map(|c| solid[c] && (probe[c].is_none_or(|h| !(h > 0.0)) || fills(probe[c], c))).collect()
+        (0..parts)
+            .map(|c| solid[c] && (probe[c].is_none_or(|h| h.is_nan() || h <= 0.0) || fills(probe[c], c)))
+            .collect()
     } else {
         solid.clone()
     };
