@@ -841,6 +841,8 @@ pub(crate) fn extract(
     let floor_quantile = params.threshold_quantile.max(CANDIDATE_QUANTILE);
     let size = (mesh.vertex_count(), mesh.face_count());
     let (made, sections) = match cache.and_then(|c| c.get(size, shape_radius, descriptor, floor_quantile)) {
+        // The joints' sections need the face tree, which borrows the mesh: made again (the
+        // teddy's in 1.5 ms).
         Some(kept) => (kept, SectionTree::new(mesh)),
         None => {
             let ((cuts, sections, h), parts) = rayon::join(

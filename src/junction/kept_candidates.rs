@@ -25,7 +25,7 @@ pub(crate) struct Candidates {
     shape_radius: Vec<f32>,
     descriptor: Vec<f32>,
     /// The seeds' descriptor quantile.
-    pub floor_quantile: f32,
+    floor_quantile: f32,
     /// Every candidate, peaks first (in seed order), then the skeleton's.
     pub cuts: Vec<CandidateCut>,
     /// The mesh's mean curvature per vertex (the loops follow its creases).
@@ -99,7 +99,8 @@ impl CandidateCache {
     }
 
     /// Whether a set is kept.
-    pub fn is_filled(&self) -> bool {
+    #[cfg(test)]
+    fn is_filled(&self) -> bool {
         self.0.lock().unwrap_or_else(PoisonError::into_inner).is_some()
     }
 }

@@ -20,7 +20,8 @@ const HULL_POINTS: usize = 100_000;
 /// that is open or non-manifold, whose volume is not defined, or too small for a hull).
 pub fn hull_volume_shares(mesh: &TriMesh) -> Vec<Option<f64>> {
     let parts = mesh.diagnostics().components;
-    let (volume, open) = signed_volumes(mesh);
+    let open: Vec<bool> = mesh.closed_components().into_iter().map(|c| !c).collect();
+    let volume = signed_volumes(mesh);
     let hulls = hull_volumes(mesh, &open.iter().map(|o| !o).collect::<Vec<_>>());
     (0..parts)
         .map(|c| {
@@ -32,9 +33,8 @@ pub fn hull_volume_shares(mesh: &TriMesh) -> Vec<Option<f64>> {
         .collect()
 }
 
-/// Per component, its signed volume (about the origin: meaningful when it is closed) and
-/// whether it is open.
-fn signed_volumes(mesh: &TriMesh) -> (Vec<f64>, Vec<bool>) {
+/// Per component, its signed volume (about the origin: meaningful when it is closed).
+fn signed_volumes(mesh: &TriMesh) -> Vec<f64> {
     let comp = mesh.component_per_vertex();
     let mut volume = vec![0.0f64; mesh.diagnostics().components];
     for (f, t) in mesh.triangles().iter().enumerate() {
@@ -45,7 +45,7 @@ fn signed_volumes(mesh: &TriMesh) -> (Vec<f64>, Vec<bool>) {
         let p = |i: u32| DVec3::from(mesh.vertices()[i as usize].map(f64::from));
         volume[c as usize] += p(t[0]).dot(p(t[1]).cross(p(t[2]))) / 6.0;
     }
-    (volume, mesh.closed_components().into_iter().map(|c| !c).collect())
+    volume
 }
 
 /// The volume of the convex hull of every component `which` selects (`None` for the others
@@ -79,19 +79,20 @@ fn hull_volumes_thinned(mesh: &TriMesh, which: &[bool], thin: usize) -> Vec<Opti
 /// this many of them ([`convex_components`]).
 const PROBE_POINTS: usize = 1000;
 
-/// Per component, whether it is closed and fills at least [`CONVEX_VOLUME_SHARE`] of its
-/// convex hull: [`hull_volume_shares`]'s decision. A component is first measured against
+/// Per component, whether it is closed (`closed`, as [`TriMesh::closed_components`] gives it)
+/// and fills at least [`CONVEX_VOLUME_SHARE`] of its convex hull: [`hull_volume_shares`]'s
+/// decision. A component is first measured against
 /// the hull of a subset of its hull's points ([`PROBE_POINTS`]), which is no larger (up to the hull code's rounding): one that
 /// fills less than the share of that fills less of the full hull too (an articulated shape,
 /// at a fraction of the hull's cost); only the others get the full hull.
-pub fn convex_components(mesh: &TriMesh) -> Vec<bool> {
+pub fn convex_components(mesh: &TriMesh, closed: &[bool]) -> Vec<bool> {
     let parts = mesh.diagnostics().components;
     let mut count = vec![0usize; parts];
     for &c in mesh.component_per_vertex() {
         count[c as usize] += 1;
     }
-    let (volume, open) = signed_volumes(mesh);
-    let solid: Vec<bool> = (0..parts).map(|c| !open[c] && volume[c] > 0.0).collect();
+    let volume = signed_volumes(mesh);
+    let solid: Vec<bool> = (0..parts).map(|c| closed[c] && volume[c] > 0.0).collect();
     let fills =
         |hull: Option<f64>, c: usize| hull.filter(|&h| h > 0.0).is_some_and(|h| volume[c] / h >= CONVEX_VOLUME_SHARE);
     // The thinning that leaves about PROBE_POINTS of the largest component's hull points.
@@ -133,7 +134,8 @@ mod tests {
         let share = hull_volume_shares(&TriMesh::new(v, t).unwrap())[0].unwrap();
         assert!((share - 1.0).abs() < 1e-6, "{share}");
         let (v, t) = crate::shapes::cylinder(0.5, 3.0, 32, 10);
-        assert_eq!(convex_components(&TriMesh::new(v, t).unwrap()), vec![true]);
+        let m = TriMesh::new(v, t).unwrap();
+        assert_eq!(convex_components(&m, &m.closed_components()), vec![true]);
         let (v, t) = crate::shapes::Figure::humanoid(0.3, 0.0).mesh(0.08);
         let share = hull_volume_shares(&TriMesh::new(v, t).unwrap())[0].unwrap();
         assert!(share < 0.6, "{share}");
@@ -193,7 +195,7 @@ mod tests {
         for (i, (v, t)) in cases.iter().enumerate() {
             let m = TriMesh::new(v.clone(), t.clone()).unwrap();
             assert!(m.vertex_count() > 2 * PROBE_POINTS, "{i}: {} vertices", m.vertex_count());
-            let verdict = convex_components(&m);
+            let verdict = convex_components(&m, &m.closed_components());
             assert_eq!(verdict, decide(&m), "case {i}");
             seen[usize::from(verdict[0])] = true;
             let o = all.0.len() as u32;
@@ -202,6 +204,6 @@ mod tests {
         }
         assert_eq!(seen, [true, true], "both verdicts");
         let m = TriMesh::new(all.0, all.1).unwrap();
-        assert_eq!(convex_components(&m), decide(&m));
+        assert_eq!(convex_components(&m, &m.closed_components()), decide(&m));
     }
 }

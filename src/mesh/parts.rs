@@ -71,7 +71,7 @@ impl Parts {
         let total: f64 = area.iter().sum::<f64>().max(f64::MIN_POSITIVE);
         let area_share: Vec<f64> = area.iter().map(|a| a / total).collect();
         let closed = mesh.closed_components();
-        let convex = convex_components(mesh);
+        let convex = convex_components(mesh, &closed);
         let open_shares = open_volume_shares(mesh, &closed);
         let kind = (0..n)
             .map(|c| {

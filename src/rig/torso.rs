@@ -238,7 +238,8 @@ fn neck(sections: &dyn Fn(&[f32]) -> Vec<Section>, from: f32, to: f32, radius: f
         return None;
     }
     let dir = (to - from).signum();
-    // Sections every NECK_STEP radii, at most NECK_SECTIONS of them (each reads every face).
+    // Sections every NECK_STEP radii, at most NECK_SECTIONS of them (made in one pass over
+    // the faces).
     let step = (NECK_STEP * r).max(reach / NECK_SECTIONS as f32);
     let steps = ((reach - 2.0 * r) / step).floor().max(0.0) as usize;
     let ts: Vec<f32> = (0..=steps).map(|k| from + dir * (r + k as f32 * step)).collect();
