@@ -349,9 +349,9 @@ def extract_junctions(
     cuts of the last extraction with the fields it came from: extracting again from the
     same shape_radius and descriptor (bit for bit), with a seed quantile
     max(threshold_quantile, 0.7) at or above theirs, re-scores them instead of cutting them
-    again, with the same junctions. Re-extracting at
-    another threshold takes about 12 ms on a 14k-vertex mesh and 0.4 s on a 1M-vertex one
-    (the rig most of it). One mesh is kept at a time.
+    again, with the same junctions. Re-extracting at another threshold takes about 12 ms on
+    a 14k-vertex mesh and 0.4 s on a 1M-vertex one (the rig most of it). One mesh is kept
+    at a time.
 
     Raises:
         JuncturaError: bad arrays or parameters.
