@@ -30,7 +30,8 @@
 //!    [`ExtractParams::cut_model`] takes another fit) predict the
 //!    fraction of people who cut there; candidates above [`CUT_THRESHOLD`] are kept by
 //!    decreasing prediction, dropping those whose centre is within [`CUT_DUPLICATE`] loop
-//!    radii of a kept one. Localised skeleton bends are kept as joints (a rigger's elbow)
+//!    radii of a kept one unless the two cut limbs side by side (a neck between shoulders:
+//!    axes apart, neither on the other's cut-off side). Localised skeleton bends are kept as joints (a rigger's elbow)
 //!    whatever the prediction, and steps that cut off a large part fill the gaps the
 //!    kept cuts leave ([`STEP_SCORE`]).
 //! 6. **Loops** ([`handle_loop`]): each kept cut's section moves onto the crease near it
@@ -622,6 +623,11 @@ pub const STEP_SCORE: f32 = CUT_THRESHOLD + 0.01;
 /// `docs/quality-log.md`).
 #[doc(hidden)]
 pub const CUT_DUPLICATE: f32 = 1.48;
+/// Two cuts near each other whose axes' angle has a cosine below this (53°) and that lie
+/// on neither one's cut-off side cut two limbs, not one twice ([`CUT_DUPLICATE`]; 0.5-0.85
+/// score within 0.2 points of each other in sample, `docs/quality-log.md`).
+#[doc(hidden)]
+pub const BESIDE_AXES: f32 = 0.6;
 
 /// Length of [`cut_features`].
 pub const FEATURES: usize = 22;
@@ -819,6 +825,19 @@ struct Kept {
 }
 
 impl Kept {
+    /// Whether a cut at `center` with axis `axis` and reach `reach` cuts another limb beside
+    /// this one rather than this limb again: their axes differ by more than [`BESIDE_AXES`],
+    /// neither centre lies on the side the other cuts off, and the centres are at least the
+    /// smaller reach apart. A neck is then kept beside the shoulders within
+    /// [`CUT_DUPLICATE`] of its radius, where the arms' cuts were kept first.
+    fn beside(&self, center: Vec3, axis: Vec3, reach: f32) -> bool {
+        let d = center - self.center;
+        axis.dot(self.toward_thin).abs() < BESIDE_AXES
+            && d.dot(self.toward_thin) <= 0.0
+            && d.dot(axis) >= 0.0
+            && d.length() >= reach.min(self.reach)
+    }
+
     /// Whether `p` lies in the part this cut cuts off, within its section's reach of its
     /// axis: a flat limb's cut there cuts the same limb again, farther out (an ear's middle).
     fn holds(&self, p: Vec3) -> bool {
@@ -893,10 +912,10 @@ pub(crate) fn extract(
         } else {
             c.radius
         };
-        if kept
-            .iter()
-            .any(|k| k.center.distance(c.center) < CUT_DUPLICATE * reach.max(k.reach) || (c.flat && k.holds(c.center)))
-        {
+        if kept.iter().any(|k| {
+            let near = k.center.distance(c.center) < CUT_DUPLICATE * reach.max(k.reach);
+            (near && !k.beside(c.center, c.toward_thin, reach)) || (c.flat && k.holds(c.center))
+        }) {
             duplicates += 1;
             continue;
         }
@@ -1065,6 +1084,33 @@ mod tests {
         assert!(!runs[0].is_empty());
         assert_eq!(runs[0], runs[1]);
         assert_eq!(runs[0], runs[2]);
+    }
+
+    /// A teddy's build: a big head on a thick neck with the arms set high beside it, so the
+    /// arms' cuts (kept first) lie within [`CUT_DUPLICATE`] neck radii of the neck's centre.
+    /// The neck is still cut where it meets the body ([`Kept::beside`]); counting the arms'
+    /// cuts as its duplicates left the head with a cut through its middle, 1.05 head radii
+    /// from the neck.
+    #[test]
+    fn a_neck_between_high_shoulders_is_cut() {
+        use crate::shapes::Limb;
+        let arm =
+            |s: f32| Limb { joints: vec![Vec3::new(s * 0.38, 0.0, 0.6), Vec3::new(s * 1.18, 0.0, 0.7)], radius: 0.14 };
+        let leg =
+            |s: f32| Limb { joints: vec![Vec3::new(s * 0.25, 0.0, -0.6), Vec3::new(s * 0.3, 0.0, -1.4)], radius: 0.17 };
+        let head = Limb { joints: vec![Vec3::new(0.0, 0.0, 0.7), Vec3::new(0.0, 0.0, 1.8)], radius: 0.45 };
+        let figure = Figure {
+            body: (Vec3::new(0.0, 0.0, -0.4), Vec3::new(0.0, 0.0, 0.4), 0.55),
+            limbs: vec![head, arm(1.0), arm(-1.0), leg(1.0), leg(-1.0)],
+            blend: 0.06,
+        };
+        let c = centres(&figure);
+        let attach: Vec<f32> = figure.attachments().iter().map(|a| nearest(&c, a.point) / a.radius).collect();
+        println!("{} junctions; attachments (head, arms, legs) at {attach:.2?} limb radii", c.len());
+        assert_eq!(c.len(), 5, "one junction per limb: {c:?}");
+        for (i, d) in attach.iter().enumerate() {
+            assert!(*d <= 0.5, "limb {i}'s attachment at {d} radii from a junction: {c:?}");
+        }
     }
 
     /// Every limb attachment, the head's included, within half a limb radius of a junction
