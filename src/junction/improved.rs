@@ -696,13 +696,18 @@ pub fn cut_score(c: &CandidateCut, diagonal: f32, removed_noise: f32, model: &su
     }
 }
 
-/// A skeleton bend kept as a joint whatever the classifier says: localised, and at least
-/// [`JOINT_BEND`] sharp ([`TUBE_BEND`] on a uniform tube).
+/// A skeleton bend kept as a joint whatever the classifier says: localised, at least
+/// [`JOINT_BEND`] sharp ([`TUBE_BEND`] on a uniform tube), and on a limb: its loop cuts the
+/// mesh in two. A loop around a handle (a vase's, a cup's) separates nothing, and a bend
+/// along a handle is not an elbow.
 #[doc(hidden)]
 pub fn is_joint_bend(c: &CandidateCut) -> bool {
     let tube = c.section_ratio.iter().all(|r| (0.8..1.25).contains(r));
     let localised = c.wide_angle < LOCALISED * c.strength;
-    c.kind == CandidateKind::Bend && localised && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND))
+    c.kind == CandidateKind::Bend
+        && c.separates
+        && localised
+        && (c.strength >= JOINT_BEND || (tube && c.strength >= TUBE_BEND))
 }
 
 /// A cut's section may grow by this factor over the loop's before it counts as the body.
@@ -1110,6 +1115,43 @@ mod tests {
         assert_eq!(c.len(), 5, "one junction per limb: {c:?}");
         for (i, d) in attach.iter().enumerate() {
             assert!(*d <= 0.5, "limb {i}'s attachment at {d} radii from a junction: {c:?}");
+        }
+    }
+
+    /// A body with a square handle (a capsule chain leaving the body and coming back) and one
+    /// straight arm. The handle's corners are sharp, localised skeleton bends, but a loop
+    /// around a handle separates nothing: they are not elbows, and no junction is kept at
+    /// them ([`is_joint_bend`]; raised to a joint, the upper corner's bend was kept, 0.45
+    /// handle radii from it). The arm is still cut where it meets the body.
+    #[test]
+    fn a_handles_corners_are_not_joints() {
+        use crate::shapes::Limb;
+        let handle = Limb {
+            joints: vec![
+                Vec3::new(0.35, 0.0, 0.45),
+                Vec3::new(1.05, 0.0, 0.45),
+                Vec3::new(1.05, 0.0, -0.45),
+                Vec3::new(0.35, 0.0, -0.45),
+            ],
+            radius: 0.12,
+        };
+        let arm = Limb { joints: vec![Vec3::new(-0.35, 0.0, 0.0), Vec3::new(-1.4, 0.0, 0.0)], radius: 0.15 };
+        let figure = Figure {
+            body: (Vec3::new(0.0, 0.0, -0.5), Vec3::new(0.0, 0.0, 0.5), 0.5),
+            limbs: vec![handle, arm],
+            blend: 0.06,
+        };
+        let c = centres(&figure);
+        let corners = [Vec3::new(1.05, 0.0, 0.45), Vec3::new(1.05, 0.0, -0.45)];
+        let at_corners: Vec<f32> = corners.iter().map(|&p| nearest(&c, p) / 0.12).collect();
+        let arm_at = nearest(&c, figure.attachments()[1].point) / 0.15;
+        println!(
+            "{} junctions {c:?}; corners at {at_corners:.2?} handle radii, arm attachment at {arm_at:.2}",
+            c.len()
+        );
+        assert!(arm_at <= 0.5, "the arm's attachment {arm_at} radii from a junction: {c:?}");
+        for d in at_corners {
+            assert!(d > 1.0, "a junction {d} handle radii from a corner: {c:?}");
         }
     }
 
