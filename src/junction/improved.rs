@@ -31,9 +31,10 @@
 //!    fraction of people who cut there; candidates above [`CUT_THRESHOLD`] are kept by
 //!    decreasing prediction, dropping those whose centre is within [`CUT_DUPLICATE`] loop
 //!    radii of a kept one unless the two cut limbs side by side (a neck between shoulders:
-//!    axes apart, neither on the other's cut-off side). Localised skeleton bends are kept as joints (a rigger's elbow)
-//!    whatever the prediction, and steps that cut off a large part fill the gaps the
-//!    kept cuts leave ([`STEP_SCORE`]).
+//!    axes apart, neither on the other's cut-off side). Localised skeleton bends on a limb
+//!    (their loop cuts the mesh in two; a handle's does not) are kept as joints (a rigger's
+//!    elbow) whatever the prediction, and steps that cut off a large part fill the gaps
+//!    the kept cuts leave ([`STEP_SCORE`]).
 //! 6. **Loops** ([`handle_loop`]): each kept cut's section moves onto the crease near it
 //!    ([`crate::loops::crease_loop`]: the cheapest closed path along mesh edges around the
 //!    axis within one loop radius of the plane, concave edges cheap), where people cut; the
