@@ -17,8 +17,8 @@
 use junctura::TriMesh;
 use junctura::eval::{ModelTruth, PointSet, Psb, resample_loop, symmetric_mean_distance};
 use junctura::junction::improved::{
-    CANDIDATE_QUANTILE, CUT_DUPLICATE, CUT_THRESHOLD, JOINT_BEND_SCORE, STEP_SCORE, candidate_cuts, cut_features,
-    handle_loop, is_joint_bend, junctura_descriptor,
+    BESIDE_AXES, CANDIDATE_QUANTILE, CUT_DUPLICATE, CUT_THRESHOLD, JOINT_BEND_SCORE, STEP_SCORE, candidate_cuts,
+    cut_features, handle_loop, is_joint_bend, junctura_descriptor,
 };
 use junctura::sdf::{SdfParams, compute_shape_radius};
 use std::io::Write;
@@ -85,6 +85,7 @@ fn main() {
                     "kind": format!("{:?}", c.kind),
                     "joint_bend": is_joint_bend(c),
                     "center": c.center.to_array(),
+                    "axis": c.toward_thin.to_array(),
                     "r": c.radius,
                     "x": cut_features(c, diagonal),
                     "best": best,
@@ -98,6 +99,7 @@ fn main() {
             "cat": entry.category,
             "threshold": CUT_THRESHOLD,
             "duplicate": CUT_DUPLICATE,
+            "beside_axes": BESIDE_AXES,
             "joint_bend_score": JOINT_BEND_SCORE,
             "step_score": STEP_SCORE,
             "labels": if output_loops { "output loops" } else { "planar sections" },

@@ -38,19 +38,36 @@ def load(path: Path) -> list[dict]:
         for c in m["cands"]:
             c["q"] = float(np.mean([d <= 1.0 for d in c["dr"]])) if c["dr"] else 0.0
             c["center"] = np.asarray(c["center"])
+            if "axis" in c:
+                c["axis"] = np.asarray(c["axis"])
     return models
 
 
+def beside(m: dict, c: dict, k: dict) -> bool:
+    """`Kept::beside`: `c` cuts another limb beside kept `k` (axes apart, neither on the
+    other's cut-off side, at least the smaller radius apart). False for dumps without axes."""
+    if "axis" not in c or "beside_axes" not in m:
+        return False
+    d = c["center"] - k["center"]
+    return bool(
+        abs(np.dot(c["axis"], k["axis"])) < m["beside_axes"]
+        and np.dot(d, k["axis"]) <= 0.0
+        and np.dot(d, c["axis"]) >= 0.0
+        and np.linalg.norm(d) >= min(c["r"], k["r"])
+    )
+
+
 def select(m: dict, scores: np.ndarray) -> list[int]:
-    """The method's selection (threshold and duplicate radius as the dump recorded them)."""
+    """The method's selection (threshold, duplicate radius and cuts side by side as the dump
+    recorded them; a flat cut's reach and the parts' filters are left out)."""
     kept: list[int] = []
     for i in np.argsort(-scores, kind="stable"):
         if scores[i] < m["threshold"]:
             break
         c = m["cands"][i]
         if any(
-            np.linalg.norm(c["center"] - m["cands"][j]["center"]) < m["duplicate"] * max(c["r"], m["cands"][j]["r"])
-            for j in kept
+            np.linalg.norm(c["center"] - k["center"]) < m["duplicate"] * max(c["r"], k["r"]) and not beside(m, c, k)
+            for k in (m["cands"][j] for j in kept)
         ):
             continue
         kept.append(int(i))
