@@ -4,8 +4,9 @@
 //!
 //! `cargo run --release --example cut_candidates -- <psb dir> <out.jsonl> [--output-loops] [--noise S --seed N] [category ...]`
 //!
-//! A candidate's agreement is that of its planar section, the labels the committed
-//! classifier was fitted on (`make fit-cuts` refits it from them bit for bit). With
+//! A candidate's agreement is that of its planar section, the labels the compiled
+//! classifier was fitted on (from an earlier candidate set; `make fit-cuts` fits trees from
+//! them). With
 //! `--output-loops` it is that of the loop `analyze` would output (the section moved onto the
 //! crease), which is what the approximate F1 of a selection should be measured with.
 //!

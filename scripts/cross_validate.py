@@ -86,7 +86,7 @@ def kind_errors(models: list[dict], pred: dict[int, float]) -> dict[str, float]:
     """Mean squared error of the predictions against the labels q, per candidate kind."""
     err: dict[str, list[float]] = defaultdict(list)
     for m in models:
-        for c in fcm.fitted(m):
+        for c in fcm.scored(m):
             err[c["kind"]].append((pred[id(c)] - c["q"]) ** 2)
     return {k: float(np.mean(v)) for k, v in sorted(err.items())}
 
@@ -172,7 +172,7 @@ def main() -> None:
     e_in, e_cv = kind_errors(models, ins_pred), kind_errors(models, held)
     n_kind = defaultdict(int)
     for m in models:
-        for c in fcm.fitted(m):
+        for c in fcm.scored(m):
             n_kind[c["kind"]] += 1
     print("| kind | candidates | in sample | held out | ratio |")
     print("|---|---|---|---|---|")
@@ -190,7 +190,7 @@ def main() -> None:
 
 def scored(model, test: list[dict]) -> tuple[list[dict], list[float]]:
     """The candidates of `test` the classifier scores, and its predictions for them."""
-    cands = [c for m in test for c in fcm.fitted(m)]
+    cands = [c for m in test for c in fcm.scored(m)]
     if not cands:
         return [], []
     x = np.array([c["x"] for c in cands], dtype=np.float32)

@@ -3,11 +3,13 @@
 Input: the JSON lines of `examples/cut_candidates.rs` (every candidate cut of every PSB model,
 its features, and per human segmentation the distance to the closest cut in cut radii).
 Label of a candidate: the fraction q of the model's segmentations with a cut within one cut
-radius (the protocol's admissibility) of its planar section (the dump's default, which
-refits `src/junction/cut_model.rs` bit for bit; a dump made with `--output-loops` labels the
+radius (the protocol's admissibility) of its planar section (the dump's default, the labels
+the compiled classifier was fitted on, from an earlier candidate set: docs/quality-log.md,
+v3.13; a dump made with `--output-loops` labels the
 loop `analyze` outputs instead, the measure for the approximate F1 of a selection).
 Model: gradient-boosted regression trees on q (one model for every category), fitted on
-every candidate but the skeleton steps, which the method scores by a rule (the dump's
+every candidate but the necks along the principal axes (scored, not fitted on) and the
+skeleton steps, which the method scores by a rule (the dump's
 `step_score`; `STEP_SCORE` in `src/junction/improved.rs`). Printed: an approximate F1 per category (distinct cuts matched,
 no one-to-one conflicts) for the fitted model, and leave-one-category-out, where each
 category is scored by a model fitted on the seven others, the check that the classifier
@@ -109,6 +111,13 @@ def f1(matched: float, cuts: float, loops: float) -> float:
 
 
 def fitted(m: dict) -> list[dict]:
+    """The candidates the classifier is fitted on: all but the rule-scored steps and the
+    necks along the pieces' principal axes (`AxisNeck`, scored as necks, not fitted on:
+    docs/quality-log.md, v3.13)."""
+    return [c for c in m["cands"] if c["kind"] not in ("Step", "AxisNeck")]
+
+
+def scored(m: dict) -> list[dict]:
     """The candidates the classifier scores (all but the rule-scored steps)."""
     return [c for c in m["cands"] if c["kind"] != "Step"]
 
@@ -122,7 +131,7 @@ def fit(models: list[dict]) -> GradientBoostingRegressor:
 def scorer(model: GradientBoostingRegressor, models: list[dict]):
     cache = {}
     for m in models:
-        cands = fitted(m)
+        cands = scored(m)
         if cands:
             pred = model.predict(np.array([c["x"] for c in cands], dtype=np.float32))
             for c, p in zip(cands, pred):
@@ -218,7 +227,7 @@ def main() -> None:
         test = [m for m in models if m["cat"] == cat]
         if train and test:
             s = scorer(fit(train), test)
-            held.update({id(c): s(c) for m in test for c in fitted(m)})
+            held.update({id(c): s(c) for m in test for c in scored(m)})
     print(row("each category held out", approx_f1(models, lambda c: held[id(c)])))
     if args.out:
         args.out.write_text(rust(model, args.candidates))

@@ -21,6 +21,10 @@
 //!    bends and steps of a level-set skeleton of the geodesic distance from an extremity,
 //!    cut orthogonally to the skeleton: the joints where the radius barely changes (elbows,
 //!    knees) and those where it changes with no narrowing (a wrist on a flat palm).
+//!    **Axis necks** ([`super::axis_necks`]): sections square to each principal axis of a
+//!    large piece that narrow between two wider runs (a teddy's neck, whose arms leave at
+//!    its height, where the skeleton's level sets run slanted); the classifier scores them
+//!    as necks and is not fitted on them.
 //! 4. **Features** per candidate ([`cut_features`]): its size against the median shape radius
 //!    and the bounding box, the perimeters of the sections one and two loop radii to either
 //!    side, the curvature and descriptor along it, the area of the part it cuts off and
@@ -302,6 +306,9 @@ fn skeleton_cut(tree: &SectionTree, c: &skeleton::Candidate) -> Option<crate::lo
 pub enum CandidateKind {
     Peak,
     Neck,
+    /// A neck along a principal axis of a piece ([`super::axis_necks`]): scored as a
+    /// [`CandidateKind::Neck`], and not among the candidates the classifier is fitted on.
+    AxisNeck,
     Bend,
     Branch,
     Step,
@@ -540,6 +547,13 @@ fn candidates_and_sections<'m>(
         },
     );
     raw.extend(skeleton_raw);
+    // Necks along the pieces' principal axes, where the skeleton's slanted level sets miss
+    // them (a teddy's).
+    raw.extend(
+        super::axis_necks::axis_necks(mesh, &sections, med, &areas)
+            .into_iter()
+            .map(|n| (CandidateKind::AxisNeck, n.ring, n.toward_thin, n.depth, 0.0, false)),
+    );
     let cuts = raw
         .into_par_iter()
         .map_init(SplitScratch::default, |scratch, (kind, ring, hint, strength, wide_angle, flat)| {
@@ -640,7 +654,9 @@ pub fn cut_features(c: &CandidateCut, diagonal: f32) -> [f32; FEATURES] {
     let s = c.section_ratio;
     let body = s[0].max(s[1]);
     let limb = s[2].min(s[3]);
-    let k = |kind| if c.kind == kind { 1.0 } else { 0.0 };
+    // An axis neck is a neck to the classifier.
+    let kind = if c.kind == CandidateKind::AxisNeck { CandidateKind::Neck } else { c.kind };
+    let k = |k| if kind == k { 1.0 } else { 0.0 };
     [
         1.0,
         k(CandidateKind::Neck),

@@ -19,6 +19,7 @@
 //! descriptor), reference point r = p − f(p)·n → [`reference_points`], handle loop →
 //! [`Junction::loop_points`].
 
+mod axis_necks;
 mod cut_classifier;
 mod cut_model;
 mod graph;
