@@ -61,7 +61,8 @@ def beside(m: dict, c: dict, k: dict) -> bool:
 
 def select(m: dict, scores: np.ndarray) -> list[int]:
     """The method's selection (threshold, duplicate radius and cuts side by side as the dump
-    recorded them; a flat cut's reach and the parts' filters are left out)."""
+    recorded them; a flat cut's reach, a limb's end cut again (`Kept::stub_of`: the dump has
+    no protrusions) and the parts' filters are left out)."""
     kept: list[int] = []
     for i in np.argsort(-scores, kind="stable"):
         if scores[i] < m["threshold"]:

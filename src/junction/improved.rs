@@ -35,7 +35,8 @@
 //!    fraction of people who cut there; candidates above [`CUT_THRESHOLD`] are kept by
 //!    decreasing prediction, dropping those whose centre is within [`CUT_DUPLICATE`] loop
 //!    radii of a kept one unless the two cut limbs side by side (a neck between shoulders:
-//!    axes apart, neither on the other's cut-off side). Localised skeleton bends on a limb
+//!    axes apart, neither on the other's cut-off side) and those that cut the end of a kept
+//!    cut's limb again, less than [`STUB_PROTRUSION`] radii long. Localised skeleton bends on a limb
 //!    (their loop cuts the mesh in two; a handle's does not) are kept as joints (a rigger's
 //!    elbow) whatever the prediction, and steps that cut off a large part fill the gaps
 //!    the kept cuts leave ([`STEP_SCORE`]).
@@ -644,6 +645,16 @@ pub const CUT_DUPLICATE: f32 = 1.48;
 #[doc(hidden)]
 pub const BESIDE_AXES: f32 = 0.6;
 
+/// A cut inside the part a kept cut cuts off that cuts off less than this many of its own
+/// radii is that limb's end cut again ([`Kept::stub_of`]; 1.6-2.5 score the same in
+/// sample but for Vase at 1.6 and the artist rigs beyond 2.0, `docs/quality-log.md`).
+#[doc(hidden)]
+pub const STUB_PROTRUSION: f32 = 2.0;
+/// ... and whose axis has a cosine above this (66°) with the kept cut's (0.3-0.6 give the
+/// same artist-rig figures; 0.2 drops an arm's cut square to a neck's on a character).
+#[doc(hidden)]
+pub const STUB_AXES: f32 = 0.4;
+
 /// Length of [`cut_features`].
 pub const FEATURES: usize = 22;
 
@@ -860,6 +871,18 @@ impl Kept {
             && d.length() >= reach.min(self.reach)
     }
 
+    /// Whether `c` cuts the end of the limb this cut cuts off again: its centre lies in that
+    /// part ([`Kept::holds`]), it points the same way (axes' cosine above [`STUB_AXES`]), and
+    /// what it cuts off reaches less than [`STUB_PROTRUSION`] of its radii beyond its plane
+    /// (a teddy's paw beyond its shoulder, a second peak 1.5-2 loop radii out). A forearm
+    /// beyond an elbow or a finger beyond a knuckle reaches farther and is kept.
+    fn stub_of(&self, c: &CandidateCut) -> bool {
+        c.separates
+            && c.protrusion < STUB_PROTRUSION
+            && self.toward_thin.dot(c.toward_thin) > STUB_AXES
+            && self.holds(c.center)
+    }
+
     /// Whether `p` lies in the part this cut cuts off, within its section's reach of its
     /// axis: a flat limb's cut there cuts the same limb again, farther out (an ear's middle).
     fn holds(&self, p: Vec3) -> bool {
@@ -936,7 +959,7 @@ pub(crate) fn extract(
         };
         if kept.iter().any(|k| {
             let near = k.center.distance(c.center) < CUT_DUPLICATE * reach.max(k.reach);
-            (near && !k.beside(c.center, c.toward_thin, reach)) || (c.flat && k.holds(c.center))
+            (near && !k.beside(c.center, c.toward_thin, reach)) || (c.flat && k.holds(c.center)) || k.stub_of(c)
         }) {
             duplicates += 1;
             continue;
