@@ -651,7 +651,7 @@ pub const BESIDE_AXES: f32 = 0.6;
 #[doc(hidden)]
 pub const STUB_PROTRUSION: f32 = 2.0;
 /// ... and whose axis has a cosine above this (66°) with the kept cut's (0.3-0.6 give the
-/// same artist-rig figures; 0.2 drops an arm's cut square to a neck's on a character).
+/// same artist-rig figures; 0.2 drops a cut square to a neck's that is near an artist's joint).
 #[doc(hidden)]
 pub const STUB_AXES: f32 = 0.4;
 
