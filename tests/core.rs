@@ -271,16 +271,8 @@ fn print_profile() {
     }
 }
 
-/// `../shared/psb` beside the project, if present.
-fn psb_dir() -> Option<std::path::PathBuf> {
-    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/psb");
-    if d.join("models.tsv").exists() {
-        Some(d)
-    } else {
-        eprintln!("skipped: ../shared/psb is absent (a fresh clone has no ../shared)");
-        None
-    }
-}
+mod common;
+use common::psb_dir;
 
 #[test]
 fn psb_shape_radius_equals_a_brute_force_reference() {

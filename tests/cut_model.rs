@@ -10,20 +10,13 @@ use junctura::analysis::{AnalyzeParams, Denoise, analyze, extract};
 use junctura::eval::Psb;
 use junctura::junction::{CutModel, ExtractParams};
 use junctura::progress::Silent;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 const CLI: &str = env!("CARGO_BIN_EXE_junctura");
 
-fn psb_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/psb");
-    if dir.join("models.tsv").exists() {
-        Some(dir)
-    } else {
-        println!("skipping: no PSB folder at {} (see EVALUATION.md)", dir.display());
-        None
-    }
-}
+mod common;
+use common::psb_dir;
 
 /// One model of each of a few categories.
 fn some_models(psb: &Psb) -> Vec<u32> {

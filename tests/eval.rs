@@ -363,13 +363,10 @@ fn folder_round_trip_and_loops_file_scoring() {
 // ---------------------------------------------------------------------------------------
 // The real benchmark, when it is there.
 
+mod common;
+
 fn shared_psb() -> Option<Psb> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/psb");
-    if !dir.join("models.tsv").exists() {
-        println!("skipping: no PSB folder at {} (see EVALUATION.md)", dir.display());
-        return None;
-    }
-    Some(Psb::open(&dir).unwrap())
+    Some(Psb::open(&common::psb_dir()?).unwrap())
 }
 
 #[test]

@@ -7,21 +7,13 @@ use junctura::TriMesh;
 use junctura::analysis::{AnalyzeParams, analyze};
 use junctura::eval::{ModelTruth, Psb};
 use junctura::progress::Silent;
-use std::path::{Path, PathBuf};
 
-fn psb_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/psb");
-    if dir.join("models.tsv").is_file() {
-        Some(dir)
-    } else {
-        eprintln!("skipped: ../shared/psb is absent (a fresh clone has no ../shared)");
-        None
-    }
-}
+mod common;
+use common::psb_dir;
 
 /// Teddies 169 and 179 have short arms and legs whose paws and feet give the descriptor a
-/// second peak 1.5-2 loop radii beyond the cut at the body, inside the part that cut cuts
-/// off. Kept, they were loops no person drew (169: 10 loops for 7.6 cuts, precision 0.67;
+/// second peak beyond the cut at the body, inside the part that cut cuts off (on 169 1.5-2
+/// loop radii out). Kept, they were loops no person drew (169: 10 loops for 7.6 cuts, precision 0.67;
 /// 179: 8 loops, 0.85). Cut again only where what they cut off is long
 /// (`junction::improved::STUB_PROTRUSION`), each limb gets one loop: precision at least 0.9,
 /// with every cut the method matched before still matched (recall 0.90 and 0.95).
